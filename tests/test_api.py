@@ -9,7 +9,7 @@ import xarray as xr
 
 import sheardiff
 from sheardiff.params import ParameterError
-from sheardiff.result import SUMMARY_KEYS, Result
+from sheardiff.result import SUMMARY_KEYS, Result, from_json
 from sheardiff.theory import g0
 
 pytestmark = pytest.mark.filterwarnings("ignore:nopython is set for njit:RuntimeWarning")
@@ -34,7 +34,7 @@ def equilibrium():
 
 def test_summary_has_exactly_the_contract_keys(sheared):
     s = sheared.summary()
-    assert list(s) == CONTRACT_KEYS == list(SUMMARY_KEYS)
+    assert list(s)[: len(CONTRACT_KEYS)] == CONTRACT_KEYS == list(SUMMARY_KEYS)  # contract first, extras after
     for k in ("T_ij", "T_ij_err", "collisional_stress", "D", "D_err", "D_green_kubo"):
         assert isinstance(s[k], list) and np.asarray(s[k]).shape == (3, 3), k
     for k in ("phi", "St", "tau_p", "e", "L", "shear_rate", "T0", "seed", "collisions_per_particle",
@@ -145,7 +145,9 @@ def test_a_gas_cooling_by_drag_freezes_and_the_run_still_ends():
     assert any("froze" in str(w.message) for w in caught)
     assert r["T"] < 1e-20 and r["n_collisions"] == 0 and r["tau_c"] == math.inf
     assert r["energy_balance_residual"] == pytest.approx(-1.0)
-    assert json.loads(r.to_xarray().attrs["summary_json"])["tau_c"] == math.inf
+    stored = r.to_xarray().attrs["summary_json"]
+    assert json.loads(stored)["tau_c"] == "inf"  # strict JSON: inf written as a string
+    assert from_json(stored)["tau_c"] == math.inf
 
 
 @pytest.mark.parametrize("kwargs, word", [
@@ -169,12 +171,20 @@ def test_msd_and_green_kubo_agree_in_a_longer_sheared_run():
 
 def test_result_refuses_a_summary_that_breaks_the_contract(sheared):
     s = sheared.summary()
-    s["extra"] = 1
-    with pytest.raises(ValueError, match="extra"):
-        Result(summary_data=s, sample_time=sheared.sample_time, T_ij_series=sheared.T_ij_series, lag=sheared.lag,
-               msd=sheared.msd, msd_err=sheared.msd_err, gk_lag=sheared.gk_lag, vacf=sheared.vacf,
-               vacf_err=sheared.vacf_err, velocity_bin=sheared.velocity_bin, velocity_pdf=sheared.velocity_pdf,
-               transient_time=sheared.transient_time, T_transient=sheared.T_transient)
-    # the curves behind the summary are consistent with it
-    assert np.allclose(sheared.vacf[0], sheared.T_ij_series.mean(axis=0), rtol=1e-10)
+    del s["tau_c"]
+    with pytest.raises(ValueError, match="tau_c"):
+        Result(s, sheared.values, sheared.outputs)
+    # the curves behind the summary are consistent with it: the correlators see every
+    # `stride`-th sample, so lag 0 of the VACF is the mean kinetic stress over those samples
+    stride = int(round(sheared.gk_lag[1] / (sheared.sample_time[1] - sheared.sample_time[0])))
+    assert stride >= 1
+    assert np.allclose(sheared.vacf[0], sheared.T_ij_series[::stride].mean(axis=0), rtol=1e-10)
     assert np.allclose(sheared.T_ij_series.mean(axis=0), sheared["T_ij"], rtol=1e-12)
+
+
+def test_summary_declares_units_for_every_output(sheared):
+    ds = sheared.to_xarray()
+    for name, var in ds.data_vars.items():
+        assert var.attrs.get("units") and var.attrs.get("long_name"), name
+    for name, c in ds.coords.items():
+        assert c.attrs.get("units") and c.attrs.get("long_name"), name

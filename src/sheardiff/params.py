@@ -18,6 +18,20 @@ PHI_MAX = 0.45
 RADIUS = 1.0
 #: Default pair-list skin. [a]
 DEFAULT_SKIN = 0.6
+#: Memory a particle needs in a run, engine and samplers together (upper estimate). [bytes]
+BYTES_PER_PARTICLE = 1000
+
+
+def available_memory() -> int:
+    """Physical memory of this machine. [bytes]"""
+    try:
+        import psutil
+
+        return int(psutil.virtual_memory().total)
+    except Exception:  # pragma: no cover - psutil comes with dask.distributed
+        import os
+
+        return int(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
 
 
 class ParameterError(ValueError):
@@ -56,7 +70,10 @@ class SimParams:
     T0 : initial granular temperature; 0 = velocities equal the local fluid velocity. [(gamma a)^2]
     seed : RNG seed; same seed and build give a bit-identical run. [-]
     collisions_per_particle : collisions each particle experiences during averaging. [-]
-    dt_factor : ``dt = min(tau_p, tau_c) / dt_factor`` (paper: 50). [-]
+    dt_factor : the paper rule's ``dt = min(tau_p, tau_c) / dt_factor`` (section II: 50). [-]
+    dt_rule : how the time step is chosen when ``dt`` is not given: ``"accuracy"`` (default,
+        ``tau_p / 20``) or ``"paper"`` (section II); see :mod:`sheardiff.settings`.
+    dt : the time step; ``None`` = chosen by ``dt_rule`` (the field then holds the chosen value). [1/gamma]
     skin : pair-list skin beyond contact ``2a``. [a]
     max_time : hard cap on simulated time, transient included; ``None`` = no cap. [1/gamma]
     """
@@ -73,6 +90,8 @@ class SimParams:
     dt_factor: float = 50.0
     skin: float = DEFAULT_SKIN
     max_time: float | None = None
+    dt_rule: str = "accuracy"
+    dt: float | None = None
     # derived, filled in __post_init__
     N: int = field(init=False)
 
@@ -105,7 +124,20 @@ class SimParams:
         _check(int(self.seed) == self.seed and self.seed >= 0, f"seed must be an integer >= 0; got {self.seed}")
         N = n_particles(self.phi, self.L)
         _check(N >= 2, f"phi * L^3 too small: N = {N} particles; need N >= 2 (raise phi or L)")
+        need, have = N * BYTES_PER_PARTICLE, available_memory()
+        _check(need <= 0.8 * have, f"L = {self.L:g} at phi = {self.phi:g} means N = {N:.3g} particles, about "
+               f"{need / 2**30:.3g} GiB; this machine has {have / 2**30:.3g} GiB (lower L)")
         object.__setattr__(self, "N", N)
+        if self.dt is None:
+            from sheardiff.settings import time_step
+
+            object.__setattr__(self, "dt", time_step(St=float(self.St), tau_p=float(self.tau_p), phi=self.phi,
+                                                     e=self.e, shear_rate=self.shear_rate, T0=self.T0,
+                                                     rule=self.dt_rule, dt_factor=self.dt_factor))
+        else:
+            _check(self.dt_rule in ("accuracy", "paper"),
+                   f"dt_rule must be one of accuracy, paper; got {self.dt_rule!r}")
+        _check(math.isfinite(self.dt) and self.dt > 0, f"dt must be a finite number > 0; got {self.dt}")
 
     @property
     def volume(self) -> float:

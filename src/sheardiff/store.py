@@ -62,23 +62,17 @@ def code_version() -> str:
 
 
 def normalise_inputs(inputs: dict) -> dict:
-    """Complete, validated input dict of a run (defaults filled in by ``SimParams``).
+    """Complete, validated, type-normalised input dict of a run (:meth:`RunSpec.key_inputs`).
 
-    The result can be fed back to ``SimParams(**...)`` / ``sheardiff.simulate(**...)``: with
-    shear it carries ``St`` (not ``tau_p``), without shear ``tau_p`` (not ``St``). Keys that
-    are not ``SimParams`` fields (further ``simulate`` options) are kept unchanged.
+    Every default is filled in (physics and run control), ints become floats where the
+    parameter is a float, and with shear the dict carries ``St`` (not ``tau_p``), without shear
+    ``tau_p`` (not ``St``); it can be fed back to ``sheardiff.simulate(**...)``. Options that do
+    not change a result (``progress``, ``checkpoint``, ``checkpoint_every``) are dropped.
     Raises :class:`sheardiff.params.ParameterError` for an invalid point, before any work.
     """
-    import dataclasses
+    from sheardiff.spec import RunSpec
 
-    from sheardiff.params import SimParams
-
-    fields = {f.name for f in dataclasses.fields(SimParams) if f.init}
-    full = SimParams(**{k: v for k, v in inputs.items() if k in fields}).inputs()
-    full.pop("tau_p" if full["shear_rate"] > 0 else "St")
-    # options of simulate() beyond SimParams (e.g. transient_collisions) are kept as given
-    full.update({k: v for k, v in inputs.items() if k not in fields})
-    return full
+    return RunSpec.from_inputs(inputs).key_inputs()
 
 
 def _canonical(value):
@@ -343,7 +337,9 @@ class Store:
 
         with xr.open_dataset(path) as ds:
             attrs = dict(ds.attrs)
-        summary = json.loads(attrs["summary_json"])
+        from sheardiff.result import from_json
+
+        summary = from_json(attrs["summary_json"])
         row = flatten_summary(summary)
         stored_inputs = json.loads(attrs.get("store_inputs_json", "{}"))
         for k, v in stored_inputs.items():

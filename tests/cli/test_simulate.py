@@ -7,7 +7,7 @@ import xarray as xr
 from click.testing import CliRunner
 
 from sheardiff.cli import main
-from sheardiff.result import SUMMARY_KEYS, Result
+from sheardiff.result import SUMMARY_KEYS, Result, from_json
 
 pytestmark = pytest.mark.filterwarnings("ignore:nopython is set for njit:RuntimeWarning")
 
@@ -21,8 +21,8 @@ def test_tiny_run_writes_netcdf_and_json_and_prints_the_table(tmp_path):
     for word in ("kinetic stress", "tau_c", "tau_p/tau_c", "Green-Kubo", "energy balance residual",
                  "pressure", "wall time"):
         assert word in res.stdout
-    summary = json.loads(js.read_text())
-    assert list(summary) == list(SUMMARY_KEYS)
+    summary = from_json(js.read_text())
+    assert list(summary)[: len(SUMMARY_KEYS)] == list(SUMMARY_KEYS)
     assert summary["inputs"]["St"] == 5.0 and summary["N"] == 62
     with xr.open_dataset(out) as ds:
         assert Result.from_xarray(ds.load()).summary() == summary
@@ -35,7 +35,7 @@ def test_tau_p_inf_replaces_St_and_quiet_prints_nothing(tmp_path):
                                     "--L", "10", "--collisions-per-particle", "10", "--quiet", "--json", str(js)])
     assert res.exit_code == 0, res.output
     assert res.stdout == ""
-    summary = json.loads(js.read_text())
+    summary = from_json(js.read_text())
     assert summary["inputs"]["tau_p"] == math.inf and summary["inputs"]["St"] == math.inf
 
 

@@ -15,11 +15,11 @@ import time
 import numpy as np
 import xarray as xr
 
-from sheardiff.params import SimParams
+from sheardiff.spec import RunSpec
 
 
 def synthetic_dataset(**inputs) -> xr.Dataset:
-    p = SimParams(**inputs)
+    p = RunSpec.from_inputs(inputs).params
     rng = np.random.default_rng(p.seed + 1000 * int(p.phi * 100) + int(p.St * 10))
     T = 0.05 * p.St * (1 + 2 * p.phi) * (1 + 0.01 * rng.standard_normal())
     T_ij = np.diag([1.4 * T, 0.8 * T, 0.8 * T])

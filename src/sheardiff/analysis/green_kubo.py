@@ -23,7 +23,7 @@ import numpy as np
 
 from .msd import _MultiTauLevels
 
-__all__ = ["MultiTauVACF", "vacf_naive", "green_kubo_diffusion", "GreenKuboFit"]
+__all__ = ["MultiTauVACF", "vacf_naive", "green_kubo_diffusion", "green_kubo_from_running", "GreenKuboFit"]
 
 
 class MultiTauVACF(_MultiTauLevels):
@@ -131,26 +131,50 @@ def green_kubo_diffusion(lags, vacf, groups=None, c: float = 10.0, max_lag=None)
     y = np.asarray(vacf, dtype=float)
     if t.ndim != 1 or y.shape != (t.size, 3, 3) or t.size < 2 or t[0] != 0:
         raise ValueError("lags must be (n,) starting at 0 and vacf (n, 3, 3), n >= 2")
+    g = None if groups is None else np.asarray(groups, dtype=float)
+    return green_kubo_from_running(t, _running_integral(t, y), float(np.trace(y[0])),
+                                   None if g is None else _running_integral(t, g), c=c, max_lag=max_lag)
+
+
+def green_kubo_from_running(lags, running, trace0: float, running_groups=None, c: float = 10.0,
+                            max_lag=None) -> GreenKuboFit:
+    """Green-Kubo ``D`` from a running integral ``I(t) = int_0^t <C_i(s) C_j(0)> ds`` itself.
+
+    With the displacement-velocity correlation ``<dP_i(t) C_j(0)>`` of
+    :class:`sheardiff.analysis.multitau.MultiTau` the running integral is exact at every lag
+    (no quadrature), however coarse the sampling; the cut is the same Sokal window as
+    :func:`green_kubo_diffusion`: the smallest ``t`` with ``t >= c tau_int(t)``,
+    ``tau_int = tr I(t) / trace0``.
+
+    Parameters
+    ----------
+    lags : ``(n,)`` increasing lags starting at 0. [1/gamma]
+    running : ``(n, 3, 3)`` the running integral, ``running[0] = 0``. [gamma a^2]
+    trace0 : ``tr <C C>`` at lag 0, i.e. ``3 T``. [(gamma a)^2]
+    running_groups : optional ``(n, G, 3, 3)`` per-group running integrals (for ``D_err``).
+    c, max_lag : as :func:`green_kubo_diffusion`.
+    """
+    t = np.asarray(lags, dtype=float)
+    I_all = np.asarray(running, dtype=float)
+    if t.ndim != 1 or I_all.shape != (t.size, 3, 3) or t.size < 2 or t[0] != 0:
+        raise ValueError("lags must be (n,) starting at 0 and running (n, 3, 3), n >= 2")
     use = np.ones(t.size, bool) if max_lag is None else (t <= max_lag)
     use[0] = True
-    t_u, y_u = t[use], y[use]
-    I = _running_integral(t_u, y_u)
-    tr0 = np.trace(y_u[0])
+    t_u, I = t[use], I_all[use]
     with np.errstate(divide="ignore", invalid="ignore"):
-        tau_int = np.trace(I, axis1=1, axis2=2) / tr0
+        tau_int = np.trace(I, axis1=1, axis2=2) / trace0
     hit = np.nonzero((t_u >= c * tau_int) & (t_u > 0))[0]
     converged = hit.size > 0
     k = int(hit[0]) if converged else t_u.size - 1
     D = I[k]
     D_sym = 0.5 * (D + D.T)
-    if groups is not None:
-        g = np.asarray(groups, dtype=float)[use]
-        Ig = _running_integral(t_u, g)[k]  # (G, 3, 3)
+    if running_groups is not None:
+        Ig = np.asarray(running_groups, dtype=float)[use][k]  # (G, 3, 3)
         Ig = 0.5 * (Ig + np.swapaxes(Ig, -1, -2))
         G = Ig.shape[0]
         D_err = Ig.std(axis=0, ddof=1) / math.sqrt(G) if G > 1 else np.full((3, 3), np.nan)
     else:
         D_err = np.full((3, 3), np.nan)
-    running = np.full((t.size, 3, 3), np.nan)
-    running[use] = I
-    return GreenKuboFit(D, D_sym, D_err, float(t_u[k]), bool(converged), running)
+    full = np.full((t.size, 3, 3), np.nan)
+    full[use] = I
+    return GreenKuboFit(D, D_sym, D_err, float(t_u[k]), bool(converged), full)

@@ -28,7 +28,7 @@ def kinetic_stress(C) -> np.ndarray:
     C = np.asarray(C, dtype=float)
     if C.ndim < 2 or C.shape[-1] != 3:
         raise ValueError(f"C must be (..., N, 3); got {C.shape}")
-    return np.einsum("...ni,...nj->...ij", C, C) / C.shape[-2]
+    return np.matmul(np.swapaxes(C, -1, -2), C) / C.shape[-2]
 
 
 def granular_temperature(T_ij) -> np.ndarray:

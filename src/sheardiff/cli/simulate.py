@@ -7,7 +7,6 @@ interrupted run leaves nothing half-written.
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import sys
@@ -130,19 +129,31 @@ def format_summary(result) -> str:
 @click.option("--seed", "seed", default=0, show_default=True, type=int, help="RNG seed.")
 @click.option("--collisions-per-particle", "collisions_per_particle", default="600", show_default=True,
               metavar="FLOAT", help="Collisions per particle during the averaging.")
+@click.option("--dt-rule", "dt_rule", default="accuracy", show_default=True, type=click.Choice(["accuracy", "paper"]),
+              help="Time step: 'accuracy' = tau_p/20 (collisions are exact inside a step); "
+                   "'paper' = min(tau_p, tau_c)/dt-factor (section II).")
+@click.option("--dt", "dt", default=None, metavar="FLOAT", help="Time step instead of --dt-rule.")
 @click.option("--dt-factor", "dt_factor", default="50", show_default=True, metavar="FLOAT",
-              help="dt = min(tau_p, tau_c)/dt_factor.")
+              help="The paper rule's dt = min(tau_p, tau_c)/dt_factor.")
 @click.option("--max-time", "max_time", default=None, metavar="FLOAT", help="Cap on simulated time (transient included).")
 @click.option("--out", "out", default=None, type=click.Path(dir_okay=False), help="Write the run as netCDF.")
-@click.option("--json", "json_path", default=None, type=click.Path(dir_okay=False), help="Write the summary as JSON.")
+@click.option("--json", "json_path", default=None, type=click.Path(dir_okay=False),
+              help="Write the summary as strict JSON (inf, -inf, nan as the strings \"inf\", \"-inf\", \"nan\").")
+@click.option("--checkpoint", "checkpoint", default=None, type=click.Path(dir_okay=False),
+              help="Save the whole run to FILE every --checkpoint-every seconds and at the end of the transient; "
+                   "the same command after a kill resumes from FILE (removed once the run completes).")
+@click.option("--checkpoint-every", "checkpoint_every", default="300", show_default=True, metavar="SECONDS",
+              help="Wall time between checkpoints.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar, no table.")
-def command(St, tau_p, phi, e, L, shear_rate, T0, seed, collisions_per_particle, dt_factor, max_time, out,
-            json_path, quiet):
+def command(St, tau_p, phi, e, L, shear_rate, T0, seed, collisions_per_particle, dt_rule, dt, dt_factor, max_time,
+            out, json_path, checkpoint, checkpoint_every, quiet):
     """Run one discrete particle simulation and print its summary."""
     # numba >= 0.59 warns that JIT_FLAGS' nopython=True is redundant; keep stderr to one line
     warnings.filterwarnings("ignore", message="nopython is set for njit", category=RuntimeWarning)
     from sheardiff import api
-    from sheardiff.params import SimParams
+    from sheardiff.result import to_json
+    from sheardiff.simulation import SimulationError
+    from sheardiff.spec import RunSpec
 
     if phi is None:
         raise ParameterError("phi is required: --phi in (0, 0.45]")
@@ -154,17 +165,25 @@ def command(St, tau_p, phi, e, L, shear_rate, T0, seed, collisions_per_particle,
         phi=_number(phi, "phi"), e=_number(e, "e"), L=_number(L, "L"),
         shear_rate=_number(shear_rate, "shear_rate"), T0=_number(T0, "T0"), seed=seed,
         collisions_per_particle=_number(collisions_per_particle, "collisions_per_particle"),
+        dt_rule=dt_rule, dt=None if dt is None else _number(dt, "dt"),
         dt_factor=_number(dt_factor, "dt_factor"),
         max_time=None if max_time is None else _number(max_time, "max_time"),
     )
-    SimParams(**kwargs)  # validate everything before any work
+    every = _number(checkpoint_every, "checkpoint_every")
+    if not every > 0:
+        raise ParameterError(f"checkpoint_every must be > 0 seconds; got {checkpoint_every}")
+    RunSpec.from_inputs(kwargs)  # validate everything before any work
     out = _check_target(out, "--out")
     json_path = _check_target(json_path, "--json")
-    result = api.simulate(progress=not quiet, **kwargs)
+    checkpoint = _check_target(checkpoint, "--checkpoint")
+    try:
+        result = api.simulate(progress=not quiet, checkpoint=checkpoint, checkpoint_every=every, **kwargs)
+    except SimulationError as exc:
+        raise ParameterError(f"the simulation stopped: {exc}") from None
     if out is not None:
         ds = result.to_xarray()
         atomic_write_netcdf(out, ds)
     if json_path is not None:
-        atomic_write_bytes(json_path, (json.dumps(result.summary(), indent=2) + "\n").encode())
+        atomic_write_bytes(json_path, (to_json(result.summary(), indent=2) + "\n").encode())
     if not quiet:
         click.echo(format_summary(result))

@@ -298,4 +298,5 @@ def init(params: SimParams) -> State:
     rng = np.random.Generator(np.random.PCG64(params.seed))
     x = _seed.initial_positions(params.N, params.L, params.phi_realised, rng)
     v = _seed.initial_velocities(x, params.shear_rate, params.T0, rng)
-    return make_state(x, v, params, time_step(params))
+    dt = getattr(params, "dt", None)
+    return make_state(x, v, params, time_step(params) if dt is None else float(dt))

@@ -1,0 +1,247 @@
+"""Multi-tau correlator of a particle trajectory: MSD, velocity autocorrelation and the
+displacement-velocity correlation, in one pass over memory.
+
+Fed at equal intervals with the peculiar displacement ``P = int C dt`` (``State.disp``) and the
+peculiar velocity ``C`` of ``M`` tracked particles, it accumulates, over all time origins ``t0``
+and particles, for the lags ``t`` of a multi-tau ("order-n", Dubbeldam et al., Mol. Simul. 35,
+1084 (2009)) ladder:
+
+- ``<dP_a dP_b>`` with ``dP = P(t0 + t) - P(t0)``: the MSD tensor of Eq. (10);
+- ``<C_a(t0) C_b(t0 + t)>``: the velocity autocorrelation (not symmetric in shear);
+- ``<dP_a(t) C_b(t0)>``: the displacement-velocity correlation. For a stationary process it is
+  exactly the running Green-Kubo integral ``int_0^t <C_a(s) C_b(0)> ds`` (``dP`` *is* the time
+  integral of ``C``), with no quadrature error however coarse the sampling: its plateau is the
+  full, non-symmetric self-diffusion tensor ``D_ab = int_0^inf <C_a(t) C_b(0)> dt``
+  (docs/theory.md, "Self-diffusion tensor").
+
+Level ``k`` keeps the last ``B`` samples taken every ``m^k`` sample intervals and gives the lags
+``j m^k``, ``j_min(k) <= j <= B - 1`` (``j_min(0) = 0``, then the lags the finer level lacks);
+every sample of level ``k`` is a time origin, so level ``k`` is *exactly* the all-origins
+correlation of the trajectory subsampled every ``m^k`` samples (checked against brute force in
+the tests). Memory ``O(M B log_m n)``, work ``O(M B)`` per sample. Particle ``p`` belongs to
+error group ``floor(p G / M)`` (contiguous blocks; particle indices carry no spatial order).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from sheardiff._jit import JIT_FLAGS
+
+__all__ = ["MultiTau"]
+
+
+@njit(**JIT_FLAGS)
+def _accumulate_level(buf_p, buf_c, head, j_first, n_lags, P, C, n_groups, spp, spc, scc):
+    """Add the products of the new sample ``(P, C)`` with the ring ``(buf_p, buf_c)`` of one level.
+
+    buf_p, buf_c : (B, M, 3) earlier samples, newest at ``head - 1`` (size 0 in axis 1 = absent).
+    P, C : (M, 3) the new sample (size 0 = absent). [a], [gamma a]
+    spp : (B, G, 3, 3) sums of dP_a dP_b (upper triangle). [a^2]
+    spc : (B, G, 3, 3) sums of dP_a C_b(t0). [gamma a^2]
+    scc : (B, G, 3, 3) sums of C_a(t0) C_b(t). [(gamma a)^2]
+    Lag ``j = 0`` pairs the sample with itself (only ``scc`` is non-zero there).
+    """
+    B = buf_p.shape[0] if buf_p.shape[1] > 0 else buf_c.shape[0]
+    has_p = P.shape[0] > 0
+    has_c = C.shape[0] > 0
+    M = P.shape[0] if has_p else C.shape[0]
+    acc = np.zeros(24)
+    for j in range(j_first, n_lags + 1):
+        slot = (head - j) % B
+        for g in range(n_groups):
+            p0 = (g * M) // n_groups
+            p1 = ((g + 1) * M) // n_groups
+            a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
+            m0 = m1 = m2 = m3 = m4 = m5 = 0.0
+            x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = x8 = 0.0
+            for p in range(p0, p1):
+                if has_c:
+                    c0, c1, c2 = C[p, 0], C[p, 1], C[p, 2]
+                    if j == 0:
+                        o0, o1, o2 = c0, c1, c2
+                    else:
+                        o0, o1, o2 = buf_c[slot, p, 0], buf_c[slot, p, 1], buf_c[slot, p, 2]
+                    a0 += o0 * c0
+                    a1 += o0 * c1
+                    a2 += o0 * c2
+                    a3 += o1 * c0
+                    a4 += o1 * c1
+                    a5 += o1 * c2
+                    a6 += o2 * c0
+                    a7 += o2 * c1
+                    a8 += o2 * c2
+                if has_p and j > 0:
+                    d0 = P[p, 0] - buf_p[slot, p, 0]
+                    d1 = P[p, 1] - buf_p[slot, p, 1]
+                    d2 = P[p, 2] - buf_p[slot, p, 2]
+                    m0 += d0 * d0
+                    m1 += d0 * d1
+                    m2 += d0 * d2
+                    m3 += d1 * d1
+                    m4 += d1 * d2
+                    m5 += d2 * d2
+                    if has_c:
+                        x0 += d0 * o0
+                        x1 += d0 * o1
+                        x2 += d0 * o2
+                        x3 += d1 * o0
+                        x4 += d1 * o1
+                        x5 += d1 * o2
+                        x6 += d2 * o0
+                        x7 += d2 * o1
+                        x8 += d2 * o2
+            acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], acc[6], acc[7], acc[8] = a0, a1, a2, a3, a4, a5, a6, a7, a8
+            acc[9], acc[10], acc[11], acc[12], acc[13], acc[14] = m0, m1, m2, m3, m4, m5
+            acc[15], acc[16], acc[17], acc[18], acc[19], acc[20], acc[21], acc[22], acc[23] = x0, x1, x2, x3, x4, x5, x6, x7, x8
+            for a in range(3):
+                for b in range(3):
+                    scc[j, g, a, b] += acc[3 * a + b]
+                    spc[j, g, a, b] += acc[15 + 3 * a + b]
+            spp[j, g, 0, 0] += acc[9]
+            spp[j, g, 0, 1] += acc[10]
+            spp[j, g, 0, 2] += acc[11]
+            spp[j, g, 1, 1] += acc[12]
+            spp[j, g, 1, 2] += acc[13]
+            spp[j, g, 2, 2] += acc[14]
+
+
+class MultiTau:
+    """Multi-tau accumulator of ``<dP dP>``, ``<C C>`` and ``<dP C>`` (module docstring).
+
+    Parameters
+    ----------
+    n_particles : number of tracked particles ``M``. [-]
+    sample_interval : time between two calls of :meth:`update`. [1/gamma]
+    block_length : ``B``, samples kept per level. [-]
+    n_groups : particle groups kept apart for error bars. [-]
+    level_ratio : ``m``, sampling stride ratio between levels. [-]
+    displacement, velocity : which of ``P`` and ``C`` are fed (both: all three correlations).
+    """
+
+    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16, n_groups: int = 8,
+                 level_ratio: int = 2, displacement: bool = True, velocity: bool = True):
+        if n_particles < 1:
+            raise ValueError("n_particles must be >= 1")
+        if not (sample_interval > 0 and math.isfinite(sample_interval)):
+            raise ValueError(f"sample_interval must be a finite number > 0; got {sample_interval}")
+        if not (2 <= level_ratio <= block_length):
+            raise ValueError("need 2 <= level_ratio <= block_length")
+        if not (displacement or velocity):
+            raise ValueError("feed at least one of displacement and velocity")
+        self.n_particles = int(n_particles)
+        self.sample_interval = float(sample_interval)
+        self.block_length = int(block_length)
+        self.level_ratio = int(level_ratio)
+        self.n_groups = int(max(1, min(n_groups, n_particles)))
+        self.displacement = bool(displacement)
+        self.velocity = bool(velocity)
+        self._group_size = np.diff((np.arange(self.n_groups + 1) * self.n_particles) // self.n_groups).astype(float)
+        self._levels: list[dict] = []
+        self.n_samples = 0
+        self._empty = np.zeros((0, 3))
+
+    # ------------------------------------------------------------------ feeding
+    def _j_first(self, k: int) -> int:
+        return 0 if k == 0 else (self.block_length - 1) // self.level_ratio + 1
+
+    def _add_level(self):
+        """A new level, seeded with the first sample (every level's first time origin is t = 0)."""
+        B, M, G = self.block_length, self.n_particles, self.n_groups
+        lev = {"P": np.empty((B, M if self.displacement else 0, 3)),
+               "C": np.empty((B, M if self.velocity else 0, 3)),
+               "head": 1, "stored": 1,
+               "pp": np.zeros((B, G, 3, 3)), "pc": np.zeros((B, G, 3, 3)), "cc": np.zeros((B, G, 3, 3)),
+               "count": np.zeros(B, dtype=np.int64)}
+        lev["P"][0] = self._first[0]
+        lev["C"][0] = self._first[1]
+        self._levels.append(lev)
+
+    def _as_sample(self, values, fed: bool, name: str):
+        if not fed:
+            if values is not None:
+                raise ValueError(f"this accumulator was built without {name}")
+            return self._empty
+        x = np.ascontiguousarray(values, dtype=np.float64)
+        if x.shape != (self.n_particles, 3):
+            raise ValueError(f"expected {name} of shape ({self.n_particles}, 3); got {x.shape}")
+        return x
+
+    def update(self, disp=None, velocity=None) -> "MultiTau":
+        """Feed the next sample (``(M, 3)`` arrays), one ``sample_interval`` after the previous one."""
+        P = self._as_sample(disp, self.displacement, "disp")
+        C = self._as_sample(velocity, self.velocity, "velocity")
+        s = self.n_samples
+        B, m = self.block_length, self.level_ratio
+        if s == 0:
+            self._first = (P.copy(), C.copy())
+            self._add_level()
+            lev = self._levels[0]
+            _accumulate_level(lev["P"], lev["C"], 0, 0, 0, P, C, self.n_groups, lev["pp"], lev["pc"], lev["cc"])
+            lev["count"][0] += 1
+            self.n_samples = 1
+            return self
+        k, stride = 0, 1
+        while s % stride == 0 and stride <= s:
+            if k == len(self._levels):
+                self._add_level()
+            lev = self._levels[k]
+            n_lags = min(lev["stored"], B - 1)
+            j_first = self._j_first(k)
+            if n_lags >= j_first:
+                _accumulate_level(lev["P"], lev["C"], lev["head"], j_first, n_lags, P, C, self.n_groups,
+                                  lev["pp"], lev["pc"], lev["cc"])
+                lev["count"][j_first: n_lags + 1] += 1
+            if self.displacement:
+                lev["P"][lev["head"]] = P
+            if self.velocity:
+                lev["C"][lev["head"]] = C
+            lev["head"] = (lev["head"] + 1) % B
+            lev["stored"] += 1
+            k += 1
+            stride *= m
+        self.n_samples = s + 1
+        return self
+
+    # ------------------------------------------------------------------ results
+    @property
+    def duration(self) -> float:
+        """Time spanned by the samples fed so far. [1/gamma]"""
+        return max(self.n_samples - 1, 0) * self.sample_interval
+
+    def _collect(self, name: str, symmetric: bool):
+        lags, sums, counts = [], [], []
+        for k, lev in enumerate(self._levels):
+            for j in range(self._j_first(k), self.block_length):
+                if lev["count"][j] > 0:
+                    lags.append(j * self.level_ratio**k)
+                    sums.append(lev[name][j])
+                    counts.append(lev["count"][j])
+        G = self.n_groups
+        if not lags:
+            return np.zeros(0), np.zeros((0, 3, 3)), np.zeros((0, G, 3, 3)), np.zeros(0, dtype=np.int64)
+        sums = np.asarray(sums)
+        if symmetric:
+            for a in range(3):
+                for b in range(a):
+                    sums[:, :, a, b] = sums[:, :, b, a]
+        counts = np.asarray(counts, dtype=np.int64)
+        total = sums.sum(axis=1) / (counts * self.n_particles)[:, None, None]
+        groups = sums / (counts[:, None, None, None] * self._group_size[None, :, None, None])
+        return np.asarray(lags, dtype=float) * self.sample_interval, total, groups, counts
+
+    def msd(self):
+        """``(lags, <dP_a dP_b>, per-group, n_origins)``; lags from one interval on. [1/gamma], [a^2]"""
+        t, v, g, n = self._collect("pp", True)
+        return t[1:], v[1:], g[1:], n[1:]
+
+    def vacf(self):
+        """``(lags, <C_a(0) C_b(t)>, per-group, n_origins)``; lags from 0. [1/gamma], [(gamma a)^2]"""
+        return self._collect("cc", False)
+
+    def displacement_velocity(self):
+        """``(lags, <dP_a(t) C_b(0)>, per-group, n_origins)``: the running Green-Kubo integral,
+        lags from 0 (where it is 0). [1/gamma], [gamma a^2]"""
+        return self._collect("pc", False)

@@ -1,0 +1,21 @@
+"""Samplers: one observable per module, each declaring its outputs (:mod:`.base`).
+
+:func:`default_samplers` is the set every run uses, in summary order.
+"""
+from __future__ import annotations
+
+from .base import COORDS, Coord, Frame, Output, Sampler
+from .collisions import Collisions
+from .diffusion import Diffusion
+from .kinetic_stress import KineticStress
+from .velocity_pdf import VelocityPDF
+
+__all__ = ["Output", "Coord", "Frame", "Sampler", "COORDS", "KineticStress", "Collisions", "Diffusion",
+           "VelocityPDF", "default_samplers"]
+
+
+def default_samplers(control) -> list:
+    """The samplers of a standard run for a :class:`sheardiff.spec.RunControl`."""
+    return [KineticStress(), Collisions(),
+            Diffusion(block_length=control.block_length, n_groups=control.n_groups, max_tracked=control.max_tracked),
+            VelocityPDF(control.velocity_bins)]

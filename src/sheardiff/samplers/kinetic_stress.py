@@ -1,0 +1,38 @@
+"""Kinetic stress ``T_ij = <C_i C_j>`` (paper section III) over the averaging window."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..analysis.blocking import block_average
+from ..analysis.stress import kinetic_stress
+from .base import Output, Sampler
+
+__all__ = ["KineticStress"]
+
+
+class KineticStress(Sampler):
+    """Time series of ``T_ij`` and its mean with a blocking error (Flyvbjerg-Petersen)."""
+
+    outputs = (
+        Output("T", (), "(gamma a)^2", "granular temperature tr(T_ij)/3", summary="T"),
+        Output("T_ij_mean", ("i", "j"), "(gamma a)^2", "kinetic stress <C_i C_j>, window mean", summary="T_ij"),
+        Output("T_ij_err", ("i", "j"), "(gamma a)^2", "standard error of T_ij (blocking)", summary="T_ij_err"),
+        Output("T_ij", ("time", "i", "j"), "(gamma a)^2", "kinetic stress <C_i C_j> at each sample"),
+    )
+
+    def __init__(self):
+        self.times: list[float] = []
+        self.series: list[np.ndarray] = []
+
+    def sample(self, frame):
+        self.times.append(frame.time)
+        self.series.append(kinetic_stress(frame.C))
+
+    def finish(self, frame, ctx, results):
+        series = np.asarray(self.series).reshape(-1, 3, 3)
+        if series.shape[0] >= 4:
+            mean, err = block_average(series)
+        else:
+            mean, err = series.mean(axis=0), np.full((3, 3), np.nan)
+        return {"T": float(np.trace(mean) / 3.0), "T_ij_mean": mean, "T_ij_err": err, "T_ij": series,
+                "time": np.asarray(self.times, dtype=float)}

@@ -1,0 +1,117 @@
+"""The paper's settings and the rules that choose a run's numbers: one place for all of them.
+
+Every value cites its source: the paper ("Shear-induced self-diffusion of inertial particles in a
+viscous fluid", section II "Simulation method") or ``docs/theory.md``. The engine (``sim/``) never
+imports this module: it is handed the time step in :class:`sheardiff.params.SimParams`; the CLI,
+the sweeps, the figures and :func:`sheardiff.simulate` read their defaults from here.
+
+Time-step rules (:func:`time_step`):
+
+- ``"accuracy"`` (default): collisions are exact inside a step (event-driven drift), so the step
+  only controls the Strang splitting of the drag, whose error is ``O((dt/tau_p)^2)``:
+  ``dt = tau_p / DRAG_STEPS_PER_TAU_P``. Without drag (``tau_p = inf``) nothing is split and
+  ``dt = NO_DRAG_STEP_TAU_C * tau_c`` (a-priori ``tau_c``) sets only the sampling granularity.
+  In shear the step is also capped at ``MAX_STRAIN_PER_STEP / gamma`` (the engine's
+  neighbour-list frame is refreshed between steps). The convergence study that fixes
+  ``DRAG_STEPS_PER_TAU_P`` is ``benchmarks/dt_convergence.py``.
+- ``"paper"``: section II, ``dt = min(tau_p, tau_c)/50`` with the a-priori ``tau_c`` (ignited
+  kinetic theory where it ignites, the shear-encounter estimate ``pi/(16 phi gamma)`` otherwise),
+  and, for dilute agitated suspensions, ``dt << a/sqrt(T)``: a particle moves at most
+  ``MAX_MOVE_PER_STEP`` per step.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+__all__ = ["StudySettings", "PAPER", "QUICK", "PAPER_ST", "PAPER_PHI", "DT_RULES", "DEFAULT_DT_RULE",
+           "PAPER_DT_FACTOR", "DRAG_STEPS_PER_TAU_P", "MAX_MOVE_PER_STEP", "time_step", "a_priori_tau_c"]
+
+#: Stokes numbers of the paper's study (section II, Figs. 1-7). [-]
+PAPER_ST = (10.0, 5.0, 3.5, 1.0)
+#: Volume fractions of the paper's study (section II, Figs. 1-7). [-]
+PAPER_PHI = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
+
+
+@dataclass(frozen=True)
+class StudySettings:
+    """Sizes of one variant of the paper's study.
+
+    L : box side (section II: ``L/a ~ 48``). [a]
+    collisions_per_particle : collisions per particle in the averaging window (section II: 600). [-]
+    seeds : independent runs per point. [-]
+    St, phi : the grid. [-]
+    name : label used by the figures and the report.
+    """
+
+    name: str
+    L: float
+    collisions_per_particle: float
+    seeds: int = 1
+    St: tuple = PAPER_ST
+    phi: tuple = PAPER_PHI
+
+
+#: The paper's own sizes (section II).
+PAPER = StudySettings(name="full", L=48.0, collisions_per_particle=600.0)
+#: The quick variant: the same grid at a smaller box and a shorter window (under 15 min on 2 cores;
+#: biased low by 3-6 % in T at L = 32, see docs/figures/report.md).
+QUICK = StudySettings(name="quick", L=32.0, collisions_per_particle=200.0)
+
+#: The time-step rules :func:`time_step` knows.
+DT_RULES = ("accuracy", "paper")
+#: Rule used unless the caller names one.
+DEFAULT_DT_RULE = "accuracy"
+#: Section II: ``dt = min(tau_p, tau_c) / 50``. [-]
+PAPER_DT_FACTOR = 50.0
+#: Accuracy rule: steps per drag relaxation time (splitting error ~ (1/20)^2, below the error
+#: bars of a paper point; see benchmarks/dt_convergence.py). [-]
+DRAG_STEPS_PER_TAU_P = 20.0
+#: Accuracy rule without drag: step as a fraction of the a-priori collision time. [-]
+NO_DRAG_STEP_TAU_C = 0.5
+#: Accuracy rule in shear: largest strain per step. [-]
+MAX_STRAIN_PER_STEP = 0.25
+#: Paper rule, dilute agitated limit (section II, "dt << a/sqrt(T)"): largest move per step. [a]
+MAX_MOVE_PER_STEP = 0.05
+
+
+def a_priori_tau_c(St: float, phi: float, e: float = 1.0, shear_rate: float = 1.0, T0: float = 0.0) -> float:
+    """The a-priori collision time of section II (see :func:`sheardiff.theory.a_priori_tau_c`). [1/gamma]"""
+    from sheardiff import theory
+
+    return float(theory.a_priori_tau_c(St, phi, e, shear_rate, T0))
+
+
+def time_step(*, St: float, tau_p: float, phi: float, e: float, shear_rate: float, T0: float,
+              rule: str = DEFAULT_DT_RULE, dt_factor: float = PAPER_DT_FACTOR) -> float:
+    """The time step of a run by the named rule (module docstring). [1/gamma]
+
+    St : Stokes number (inf without drag). [-]
+    tau_p : particle relaxation time (inf without drag). [1/gamma]
+    phi : solid volume fraction. [-]
+    e : restitution coefficient. [-]
+    shear_rate : gamma. [1/time]
+    T0 : initial granular temperature. [(gamma a)^2]
+    rule : ``"accuracy"`` or ``"paper"``.
+    dt_factor : the paper rule's divisor (section II: 50). [-]
+    """
+    if rule not in DT_RULES:
+        from sheardiff.params import ParameterError
+
+        raise ParameterError(f"dt_rule must be one of {', '.join(DT_RULES)}; got {rule!r}")
+    tau_c = a_priori_tau_c(St, phi, e, shear_rate, T0)
+    if rule == "paper":
+        from sheardiff import theory
+
+        base = min(tau_p, tau_c) if math.isfinite(tau_p) else tau_c
+        dt = base / dt_factor
+        g0 = float(theory.g0(phi, "carnahan-starling"))
+        sqrtT_implied = math.sqrt(math.pi) / (12.0 * phi * g0 * tau_c)
+        v_scale = max(math.sqrt(T0), shear_rate * 1.0, sqrtT_implied)
+        return float(min(dt, MAX_MOVE_PER_STEP / v_scale))
+    dt = tau_p / DRAG_STEPS_PER_TAU_P if math.isfinite(tau_p) else NO_DRAG_STEP_TAU_C * tau_c
+    if shear_rate > 0:
+        dt = min(dt, MAX_STRAIN_PER_STEP / shear_rate)
+    if not math.isfinite(dt):  # no drag and no collision time (St = inf, T0 = 0 without shear)
+        dt = MAX_STRAIN_PER_STEP / shear_rate if shear_rate > 0 else 1.0
+    return float(dt)

@@ -1,0 +1,76 @@
+"""The run loop: checkpoints resume a killed run to the same summary; foreign checkpoints are refused."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from sheardiff.params import ParameterError
+from sheardiff.result import from_json
+from sheardiff.simulation import Simulation
+from sheardiff.spec import RunSpec
+
+pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
+
+RUN = ["--St", "5", "--phi", "0.15", "--L", "16", "--collisions-per-particle", "300", "--dt-rule", "paper",
+       "--seed", "4", "-q"]
+VOLATILE = ("wall_time_s", "resumed_from_time")
+
+
+def _cli(args, **kw):
+    return subprocess.Popen([sys.executable, "-m", "sheardiff.cli", "simulate", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, **kw)
+
+
+def test_a_run_killed_with_sigkill_resumes_to_the_uninterrupted_summary(tmp_path):
+    ckpt, resumed, fresh = tmp_path / "run.ckpt", tmp_path / "resumed.json", tmp_path / "fresh.json"
+    p = _cli(RUN + ["--checkpoint", str(ckpt), "--checkpoint-every", "0.2", "--json", str(resumed)])
+    t0 = time.monotonic()
+    while not ckpt.exists() and time.monotonic() - t0 < 120 and p.poll() is None:
+        time.sleep(0.05)
+    time.sleep(0.5)
+    assert p.poll() is None, "the run ended before it could be killed: make it longer"
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    assert ckpt.exists() and not resumed.exists()
+    again = _cli(RUN + ["--checkpoint", str(ckpt), "--json", str(resumed)])
+    assert again.wait() == 0, again.stderr.read()
+    assert not ckpt.exists()  # removed once the run completed
+    plain = _cli(RUN + ["--json", str(fresh)])
+    assert plain.wait() == 0, plain.stderr.read()
+    a, b = (from_json(f.read_text()) for f in (resumed, fresh))
+    assert a["resumed_from_time"] is not None and a["resumed_from_time"] > 0 and b["resumed_from_time"] is None
+    for k in VOLATILE:
+        a.pop(k), b.pop(k)
+    assert a == b  # bit-identical: the same floats, not approximately equal
+
+
+def test_a_checkpoint_of_another_run_is_refused(tmp_path):
+    spec = RunSpec.from_inputs({"St": 5.0, "phi": 0.15, "L": 12, "dt_rule": "paper"})
+    sim = Simulation(spec)
+    sim._setup()
+    path = tmp_path / "a.ckpt"
+    sim.save(path)
+    assert Simulation.load(path, spec).state.time == sim.state.time
+    other = RunSpec.from_inputs({"St": 5.0, "phi": 0.15, "L": 12, "dt_rule": "paper", "seed": 1})
+    with pytest.raises(ParameterError, match="another run"):
+        Simulation.load(path, other)
+    path.write_bytes(b"not a checkpoint")
+    with pytest.raises(ParameterError, match="unreadable"):
+        Simulation.load(path, spec)
+
+
+def test_strict_json_summary_parses_with_a_strict_parser(tmp_path):
+    out = tmp_path / "s.json"
+    p = _cli(["--tau-p", "inf", "--shear-rate", "0", "--T0", "1", "--phi", "0.2", "--L", "10",
+              "--collisions-per-particle", "20", "-q", "--json", str(out)])
+    assert p.wait() == 0, p.stderr.read()
+
+    def refuse(token):
+        raise ValueError(f"non-standard JSON token {token}")
+
+    d = json.loads(out.read_text(), parse_constant=refuse)
+    assert d["inputs"]["St"] == "inf" and from_json(out.read_text())["inputs"]["St"] == float("inf")
