@@ -38,11 +38,13 @@ def test_no_overlap_with_strong_drag_and_inelastic_grazing_contacts():
 def equilibrium_gas(phi, L, t_run, seed=0, warm_collisions=10.0):
     """Collision frequency and pressure of a hard-sphere gas (no drag, no shear).
 
-    Returns (freq/sqrt(T), its error, Enskog-CS, P/T, its error, CS, final state); errors from
-    10 blocks. The first ``warm_collisions`` per particle are discarded (RSA is not equilibrium).
+    Returns (freq/sqrt(T), its error, Enskog-CS, P/T, its error, CS, final state, initial
+    state); errors from 10 blocks. The first ``warm_collisions`` per particle are discarded (RSA
+    is not equilibrium).
     """
     p = SimParams(phi=phi, tau_p=math.inf, shear_rate=0.0, T0=1.0, L=L, seed=seed)
     s = engine.init(p)
+    s_init = s
     t_warm = warm_collisions * math.sqrt(math.pi) / (12 * phi * g_cs(phi))
     s = engine.advance(s, p, int(t_warm / s.dt))
     n_blocks = 10
@@ -64,17 +66,36 @@ def equilibrium_gas(phi, L, t_run, seed=0, warm_collisions=10.0):
     ref_freq = 12 * phi * g_cs(phi) / math.sqrt(math.pi)
     ref_press = n * (1 + 4 * phi * g_cs(phi))
     err = lambda a: a.std(ddof=1) / math.sqrt(len(a))
-    return freq.mean(), err(freq), ref_freq, press.mean(), err(press), ref_press, s
+    return freq.mean(), err(freq), ref_freq, press.mean(), err(press), ref_press, s, s_init
 
 
 @pytest.mark.parametrize("phi", [0.1, 0.3])
 def test_equilibrium_gas_collision_frequency_and_pressure(phi):
-    f, fe, fr, P, Pe, Pr, s = equilibrium_gas(phi, 12.0, t_run=40.0 if phi < 0.2 else 15.0)
+    f, fe, fr, P, Pe, Pr, s, s0 = equilibrium_gas(phi, 12.0, t_run=40.0 if phi < 0.2 else 15.0)
     assert s.max_overlap < 1e-9
-    # energy is conserved exactly by elastic collisions without drag
-    assert s.energy_loss == 0.0
+    # elastic collisions without drag or shear conserve the kinetic energy of the whole gas
+    # (to roundoff over thousands of collisions); measured, not the engine's own loss counter
+    assert s.n_collisions > 20 * s.N
+    ke0 = 0.5 * (s0.peculiar_velocity() ** 2).sum()
+    ke1 = 0.5 * (s.peculiar_velocity() ** 2).sum()
+    assert abs(ke1 - ke0) < 1e-11 * ke0, (ke0, ke1)
     assert abs(f / fr - 1) < max(4 * fe / fr, 0.03), (f, fe, fr)
     assert abs(P / Pr - 1) < max(4 * Pe / Pr, 0.03), (P, Pe, Pr)
+
+
+@pytest.mark.parametrize("e", [0.9, 0.5])
+def test_recorded_collisional_loss_is_the_measured_kinetic_energy_drop(e):
+    """Inelastic gas without drag or shear (homogeneous cooling): nothing but collisions changes
+    the kinetic energy, so the engine's cumulative ``energy_loss`` must equal the drop of the
+    kinetic energy computed from the velocities, and both must be clearly positive."""
+    p = SimParams(phi=0.2, tau_p=math.inf, shear_rate=0.0, T0=1.0, e=e, L=12.0, seed=6)
+    s0 = engine.init(p)
+    s = engine.advance(s0, p, 3000)
+    assert s.n_collisions > 5 * p.N and s.max_overlap < 1e-9
+    ke0 = 0.5 * (s0.v ** 2).sum()
+    ke1 = 0.5 * (s.v ** 2).sum()
+    assert ke0 - ke1 > 0.05 * ke0  # the gas has cooled noticeably
+    assert s.energy_loss == pytest.approx(ke0 - ke1, rel=1e-10)
 
 
 @pytest.mark.slow
@@ -82,7 +103,7 @@ def test_equilibrium_gas_collision_frequency_and_pressure(phi):
 def test_equilibrium_gas_to_one_percent(phi):
     L = 24.0 if phi >= 0.3 else 30.0
     t_run = 1000.0 * math.sqrt(math.pi) / (12 * phi * g_cs(phi))  # 1000 collisions per particle
-    f, fe, fr, P, Pe, Pr, s = equilibrium_gas(phi, L, t_run=t_run, warm_collisions=30.0)
+    f, fe, fr, P, Pe, Pr, s, _ = equilibrium_gas(phi, L, t_run=t_run, warm_collisions=30.0)
     print(f"phi={phi}: freq {f:.4f}+-{fe:.4f} (Enskog-CS {fr:.4f}), P {P:.5f}+-{Pe:.5f} (CS {Pr:.5f})")
     assert abs(f / fr - 1) < 0.01 + 3 * fe / fr
     assert abs(P / Pr - 1) < 0.01 + 3 * Pe / Pr
