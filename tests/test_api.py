@@ -62,7 +62,16 @@ def test_kinetic_stress_of_a_sheared_suspension_is_anisotropic(sheared):
 
 def test_energy_balance_in_shear(sheared):
     """-gamma (n T12 + P^c_12) = 3 n T / tau_p (e = 1) over the averaging window."""
-    assert abs(sheared["energy_balance_residual"]) < 0.08
+    s = sheared.summary()
+    assert abs(s["energy_balance_residual"]) < 0.08
+    # the reported residual is the balance of the reported stresses, recomputed here by hand
+    gamma, tau_p = s["inputs"]["shear_rate"], s["inputs"]["St"] / s["inputs"]["shear_rate"]
+    n = s["N"] / s["inputs"]["L"] ** 3
+    T, P = np.asarray(s["T_ij"]), np.asarray(s["collisional_stress"])
+    production = -gamma * (n * T[0, 1] + P[0, 1])
+    drag = n * np.trace(T) / tau_p
+    assert production > 0 and drag > 0
+    assert s["energy_balance_residual"] == pytest.approx((production - drag) / max(production, drag), rel=1e-9)
 
 
 def test_msd_and_green_kubo_agree_in_a_sheared_run(sheared):
@@ -81,7 +90,9 @@ def test_equilibrium_gas_follows_enskog_and_carnahan_starling(equilibrium):
     g = float(g0(phi, "carnahan-starling"))
     assert s["pressure"] / (n * s["T"]) == pytest.approx(1 + 4 * phi * g, rel=0.04)
     assert s["collision_frequency"] == pytest.approx(12 * phi * g * math.sqrt(s["T"] / math.pi), rel=0.04)
-    assert s["energy_balance_residual"] == 0.0  # nothing produced, nothing dissipated
+    # nothing produced, nothing dissipated: the fluctuation energy of every sample is the same
+    trace = np.trace(equilibrium.T_ij_series, axis1=1, axis2=2)
+    assert len(trace) > 10 and np.ptp(trace) < 1e-11 * trace.mean()
     assert s["inputs"]["St"] == math.inf and s["inputs"]["tau_p"] == math.inf
     # isotropic: no shear stress
     T = np.asarray(s["T_ij"])

@@ -66,8 +66,18 @@ def test_energy_balance_residual_vanishes_when_production_equals_dissipation():
 def test_energy_balance_limits_no_drag_and_no_shear():
     T = np.eye(3)
     P = np.zeros((3, 3))
-    # equilibrium elastic gas: nothing produced, nothing lost
-    assert energy_balance_residual(T, P, 0.1, math.inf, 0.0, 0.0) == 0.0
+    n, gamma = 0.1, 2.0
+    # no drag, inelastic, sheared: shear work against T12 < 0 and P12 < 0 balanced by the
+    # collisional loss alone, then a loss 20 % short of it (residual +0.2)
+    T_sh = np.array([[1.3, -0.25, 0.0], [-0.25, 0.9, 0.0], [0.0, 0.0, 0.8]])
+    P_sh = np.array([[0.2, -0.04, 0.0], [-0.04, 0.2, 0.0], [0.0, 0.0, 0.2]])
+    work = gamma * (n * 0.25 + 0.04)  # -gamma (n T12 + P12), by hand
+    assert energy_balance_terms(T_sh, P_sh, n, math.inf, gamma, work) == pytest.approx((work, 0.0, work))
+    assert energy_balance_residual(T_sh, P_sh, n, math.inf, gamma, work) == pytest.approx(0.0, abs=1e-14)
+    assert energy_balance_residual(T_sh, P_sh, n, math.inf, gamma, 0.8 * work) == pytest.approx(0.2)
+    # no shear, elastic, with drag: nothing produced, drag 3 n T / tau_p dissipates, residual -1
+    assert energy_balance_terms(T_sh, P_sh, n, 4.0, 0.0, 0.0) == pytest.approx((0.0, n * 3.0 / 4.0, 0.0))
+    assert energy_balance_residual(T_sh, P_sh, n, 4.0, 0.0, 0.0) == -1.0
     # no shear but inelastic: pure loss, residual -1
     assert energy_balance_residual(T, P, 0.1, math.inf, 0.0, 0.3) == -1.0
     # no drag, sheared with T12 < 0: heating without sink, residual +1
