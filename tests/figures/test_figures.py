@@ -82,14 +82,25 @@ def test_every_figure_of_a_reduced_study_says_it_is_the_quick_variant(study):
         assert "quick variant" in fig._suptitle.get_text()
 
 
+def _eq9_d22_d33_by_hand(T_ij, tau_c, tau_p, phi, e, gamma=1.0):
+    """Eq. (9) of the paper written out for D22 and D33, with the paper's g0 (ref. [22]):
+    independent of sheardiff.theory."""
+    g0 = (1.0 - phi / 0.64) ** (-2.5 * 0.64)
+    fa = 1.0 / tau_p + (1.0 + e) / 3.0 / tau_c
+    fb = -(8.0 / 5.0) * phi * g0 * (1.0 + e) / 2.0 * gamma
+    fc = (1.0 - (8.0 / 5.0) * phi * g0 * (1.0 + e) / 2.0) * gamma
+    d22 = (-fb * T_ij[0, 1] + fa * T_ij[1, 1]) / (fa * fa - fb * fc)
+    return d22, T_ij[2, 2] / fa
+
+
 def test_a_priori_lines_are_eq9_of_the_simulated_stress_and_collision_time(study):
     runs = study.runs
     for _, r in runs.iterrows():
         T_ij = np.array([[r[f"T_ij_{i}{j}"] for j in (1, 2, 3)] for i in (1, 2, 3)])
-        D = theory.diffusion_pure_shear(T_ij, r["tau_c"], r["St"], r["phi_realised"], r["e"], 1.0)
+        d22, d33 = _eq9_d22_d33_by_hand(T_ij, r["tau_c"], r["St"], r["phi_realised"], r["e"])
         p = study.points[(study.points.St == r["St"]) & (study.points.phi == r["phi"])].iloc[0]
-        assert p["apriori_D22"] == pytest.approx(D[1, 1], rel=1e-12)
-        assert p["apriori_D33"] == pytest.approx(D[2, 2], rel=1e-12)
+        assert p["apriori_D22"] == pytest.approx(d22, rel=1e-10)
+        assert p["apriori_D33"] == pytest.approx(d33, rel=1e-10)
         assert p["D22"] == pytest.approx(r["D_22"]) and p["ratio"] == pytest.approx(r["St"] / r["tau_c"])
     prep = figure_module("fig4_d22_apriori").run(study)
     for s in prep["series"]:
@@ -106,7 +117,12 @@ def test_regime_rule_matches_theory_a_priori_tau_c():
         for b, f in enumerate(phi):
             regime, br = pick_regime(tab["ignited_ratio"][a, b], tab["ignited_T"][a, b])
             seen.add(regime)
-            expect = tab["ignited_tau_c"][a, b, br] if regime == "ignited" else theory.tau_c_quenched(f)
+            # the collision times of section II written out: Enskog at the branch's T, or shear
+            if regime == "ignited":
+                g0 = (1.0 - f / 0.64) ** (-2.5 * 0.64)
+                expect = np.sqrt(np.pi) / (12.0 * f * g0 * np.sqrt(tab["ignited_T"][a, b, br]))
+            else:
+                expect = np.pi / (16.0 * f)
             assert theory.a_priori_tau_c(s, f, 1.0) == pytest.approx(float(expect), rel=1e-9), (s, f, regime)
     assert seen == {"ignited", "quenched"}
 
