@@ -1,4 +1,4 @@
-"""Lees-Edwards triperiodic box ``[0, L)^3`` (SPEC section 2, paper section II).
+"""Lees-Edwards triperiodic box ``[0, L)^3`` (paper section II, the boundary treatment at x2 = 0, L).
 
 The fluid is the linear shear ``u(x) = gamma x2 e1``. The image of the box displaced by
 ``+L`` along x2 is displaced by the Lees-Edwards offset ``delta(t) = gamma L t mod L`` along x1

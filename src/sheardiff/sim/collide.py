@@ -1,6 +1,6 @@
 """Binary collisions of smooth hard spheres and the event-driven drift inside one time step.
 
-Collision rule (SPEC section 2, paper Eq. (2)): with ``k`` the unit vector from B to A at contact
+Collision rule (docs/theory.md, section 2): with ``k`` the unit vector from B to A at contact
 and ``g = v_A - v_B`` (Lees-Edwards velocity shift included for image pairs),
 
     v_A' = v_A - (1+e)/2 (g.k) k,   v_B' = v_B + (1+e)/2 (g.k) k,   only when g.k < 0.

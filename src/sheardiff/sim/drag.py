@@ -1,4 +1,4 @@
-"""Stokes drag on a particle in the linear shear ``u = gamma x2 e1`` (SPEC section 2, paper Eq. (1)).
+"""Stokes drag on a particle in the linear shear ``u = gamma x2 e1`` (paper section II, law of motion).
 
 Equations of motion ``dv/dt = (u(x) - v)/tau_p``, ``dx/dt = v``. Between collisions they have
 the exact solution (``E = exp(-t/tau_p)``, right-hand values at ``t = 0``, ``C = v - gamma x2 e1``):
@@ -23,7 +23,7 @@ from sheardiff._jit import JIT_FLAGS
 
 
 def propagate_exact(x, v, t, tau_p, gamma):
-    """Exact collision-free motion under drag in shear after time ``t`` (SPEC section 2).
+    """Exact collision-free motion under drag in shear after time ``t`` (paper section II).
 
     x : positions, shape (..., 3). [a]
     v : lab-frame velocities, shape (..., 3). [gamma a]

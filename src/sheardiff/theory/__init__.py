@@ -1,4 +1,4 @@
-"""Kinetic theory of sheared inertial suspensions (paper sections III-IV, SPEC section 4).
+"""Kinetic theory of sheared inertial suspensions (paper sections III-IV, Eqs. (2)-(9)).
 
 Derivations and the equation-to-function map: docs/theory.md. Units ``a = 1``; ``gamma = 1``
 unless a ``shear_rate`` argument says otherwise.
@@ -29,7 +29,7 @@ def _a_priori_state(St, phi, e, shear_rate):
 
 
 def a_priori_tau_c(St: float, phi: float, e: float = 1.0, shear_rate: float = 1.0, T0: float = 0.0) -> float:
-    """Collision time used by the engine's time-step rule (SPEC section 2). [1/gamma]
+    """Collision time of the time-step rule ``dt = min(tau_p, tau_c)/50`` (paper section II). [1/gamma]
 
     With shear: the ignited ``tau_c`` at the theory's (highest) ``T`` where an ignited solution
     exists and ``tau_p/tau_c > 1``, else the paper's shear estimate ``pi/(16 phi gamma)``.

@@ -1,4 +1,4 @@
-"""Time scales of the problem (paper section II-III, SPEC section 4).
+"""Time scales of the problem (paper sections I-II, Fig. 6; docs/theory.md, sections 4-5).
 
 - ``tau_p = St / gamma`` (particle relaxation time)
 - ignited collision time ``tau_c = a sqrt(pi) / (12 phi g0 sqrt(T))`` (Enskog, per particle)
