@@ -83,7 +83,7 @@ def test_msd_and_green_kubo_agree_in_a_sheared_run(sheared):
 
 
 def test_equilibrium_gas_follows_enskog_and_carnahan_starling(equilibrium):
-    """SPEC 6: collision frequency 12 phi g sqrt(T)/sqrt(pi), pressure n T (1 + 4 phi g)."""
+    """Enskog collision frequency 12 phi g sqrt(T)/sqrt(pi), pressure n T (1 + 4 phi g)."""
     s = equilibrium.summary()
     n = s["N"] / 12.0**3
     phi = s["phi"]

@@ -1,4 +1,4 @@
-"""Kinetic / collisional stress, pressure and the energy-balance residual (SPEC section 3)."""
+"""Kinetic / collisional stress, pressure and the energy-balance residual (paper section III; docs/theory.md, section 3)."""
 import math
 
 import numpy as np

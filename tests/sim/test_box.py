@@ -1,4 +1,4 @@
-"""Lees-Edwards box: sheared minimum image, velocity shift, wrapping (SPEC section 2)."""
+"""Lees-Edwards box: sheared minimum image, velocity shift, wrapping (paper section II)."""
 import numpy as np
 
 from sheardiff.sim.box import le_offset, min_image, min_image_array, wrap_all

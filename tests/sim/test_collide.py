@@ -1,4 +1,4 @@
-"""Binary hard-sphere collision rule (SPEC section 2) and exact contact times."""
+"""Binary hard-sphere collision rule (docs/theory.md, section 2) and exact contact times."""
 import numpy as np
 import pytest
 

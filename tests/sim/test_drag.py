@@ -1,4 +1,4 @@
-"""Exact drag propagator (SPEC section 2) and the kick-drift-kick splitting built on it."""
+"""Exact drag propagator (paper section II, law of motion) and the kick-drift-kick splitting built on it."""
 import math
 
 import numpy as np
