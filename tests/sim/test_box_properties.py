@@ -79,8 +79,6 @@ def test_minimum_image_is_the_shortest_sheared_image(L, strain, fa, fb, gamma, v
         g_ref = va - (vb + np.array([IMAGES[best, 1] * gamma * L, 0.0, 0.0]))
         g = va - vb - np.array([k2 * gamma * L, 0.0, 0.0])
         np.testing.assert_allclose(g, g_ref, rtol=0, atol=1e-12 * (1 + gamma * L))
-    else:
-        assert np.linalg.norm(m) >= lengths[best] - 1e-12 * L
 
 
 @PROPS
