@@ -39,16 +39,24 @@ granular temperature ``T = <C.C>/3``, kinetic stress ``T_ij``, collision frequen
 (``<pairs in contact> / t_c`` per pair, from snapshots), max overlap (snapshots every
 ``sample_every`` steps), collisional stress from the virial, and the shear energy balance
 residual ``(-gamma (n T12 + P12^c) - 3 n T/tau_p) / (3 n T/tau_p)``.
-Then, if ``sheardiff.sim.engine`` imports, the hard-sphere engine runs from the SAME initial
-state for the same strain windows in this process (after a warm-up step that excludes the numba
-compile), and the script prints the ratio of wall time per unit strain and the estimated time
-to the paper's answer (600 collisions per particle after the transient).
+Protocol (steady state): the engine first runs from its initial state past the transient
+(``--warm-strain``, default ``transient_tau_p * tau_p`` of strain); that steady state (positions,
+lab-frame velocities and the Lees-Edwards offset, which becomes the LAMMPS box tilt) is handed to
+LAMMPS, and both codes then run the SAME strain windows from it: start (not timed), timed,
+observed. The spring is sized from the steady ``T`` the engine reached. Finally the whole
+``sheardiff.simulate(...)`` of the paper point is timed (transient + 600 collisions per particle
+and the analysis, at its default dt rule ``min(tau_p, tau_c)/50``), and the script prints the
+time-to-the-same-answer ratio: LAMMPS seconds per strain (at its contact-resolving dt) times the
+simulated time of that run, against the run's wall time.
 
 Run (1 MPI rank, 1 OpenMP thread; LAMMPS is optional and not a sheardiff dependency)::
 
     pip install lammps mpich      # unofficial PyPI build 2025.7.22.x needs libmpi.so.12
     python benchmarks/lammps_peer.py                   # St = 10, phi = 0.15, L = 48
     python benchmarks/lammps_peer.py --St 10 --St 5    # both Stokes numbers
+    python benchmarks/lammps_peer.py --L 24 --warm-strain 5 --start 0.01 --timed 0.02 \
+        --observe 0.02 --engine-extra-timed 0 --repeats 1 --collisions-per-particle 50 \
+        --out /tmp/lammps_smoke.json                   # smoke test, seconds
 
 Writes ``benchmarks/lammps_peer_results.json``. Exits 0 with a message when lammps is missing.
 """
@@ -188,9 +196,19 @@ def drag_propagator(x0, C0, t, tau_p, gamma):
 
 
 # ----------------------------------------------------------------------------- LAMMPS side
-def lammps_setup(lammps_cls, x, v, L, tau_p, gamma, K, dt, skin, seed):
+def tilt_from_offset(delta: float, L: float) -> float:
+    """LAMMPS ``xy`` tilt in ``[-L/2, L/2)`` equivalent to the Lees-Edwards offset ``delta``. [a]
+
+    Both shift the periodic image at ``x2 + L`` by the tilt along x1; tilts differing by ``L``
+    describe the same image lattice (what ``fix deform ... flip yes`` relies on)."""
+    return float(delta - L * math.floor(delta / L + 0.5))
+
+
+def lammps_setup(lammps_cls, x, v, L, tau_p, gamma, K, dt, skin, seed, tilt=0.0):
     """Build the sheared soft-sphere system; returns the LAMMPS instance (commands in docstring
-    of the module). ``x`` in ``[0, L)^3``, ``v`` lab-frame. Atom ``i`` has LAMMPS id ``i+1``."""
+    of the module). ``x`` in ``[0, L)^3``, ``v`` lab-frame, ``tilt`` the box ``xy`` (the
+    Lees-Edwards offset of the state, :func:`tilt_from_offset`). Atom ``i`` has LAMMPS id ``i+1``;
+    atoms are wrapped along x1 into the tilted cell by ``create_atoms`` (same lattice of images)."""
     lmp = lammps_cls(cmdargs=["-nocite", "-log", "none", "-screen", "none"] + list(LAMMPS_EXTRA_ARGS))
     N = len(x)
     cmds = [
@@ -198,7 +216,7 @@ def lammps_setup(lammps_cls, x, v, L, tau_p, gamma, K, dt, skin, seed):
         "atom_style atomic",
         "atom_modify map array sort 1000 4.0",
         "boundary p p p",
-        f"region box prism 0 {L} 0 {L} 0 {L} 0 0 0 units box",
+        f"region box prism 0 {L} 0 {L} 0 {L} {tilt:.17g} 0 0 units box",
         "create_box 1 box",
         "mass 1 1.0",
     ]
@@ -273,14 +291,14 @@ def _extract_scalar(lmp, cid):
 
 
 def lammps_benchmark(lammps_cls, x, v, L, St, gamma, contact, skin, strain_start, strain_timed,
-                     strain_observe, sample_every, seed, repeats=3, log=print):
+                     strain_observe, sample_every, seed, repeats=3, log=print, tilt=0.0):
     """Start, time, observe. Returns a dict of measurements (see module docstring)."""
     tau_p = St / gamma
     N = len(x)
     V = L**3
     dt = contact["dt"]
     t0 = time.perf_counter()
-    lmp = lammps_setup(lammps_cls, x, v, L, tau_p, gamma, contact["K"], dt, skin, seed)
+    lmp = lammps_setup(lammps_cls, x, v, L, tau_p, gamma, contact["K"], dt, skin, seed, tilt=tilt)
     setup_s = time.perf_counter() - t0
     n_start = int(round(strain_start / (gamma * dt)))
     n_timed = int(round(strain_timed / (gamma * dt)))
@@ -349,7 +367,7 @@ def lammps_benchmark(lammps_cls, x, v, L, St, gamma, contact, skin, strain_start
     half = nsamp // 2
     dTdt = _slope(np.arange(1, nsamp + 1) * sample_every * dt, T_series)
     return dict(
-        N=N, L=L, phi=N * 4 * math.pi / 3 / V, St=St, tau_p=tau_p, shear_rate=gamma,
+        N=N, L=L, phi=N * 4 * math.pi / 3 / V, St=St, tau_p=tau_p, shear_rate=gamma, initial_tilt=tilt,
         contact_model="pair_style harmonic/cut (undamped linear spring, e = 1)",
         spring_K=contact["K"], t_contact=contact["t_contact"], dt=dt,
         steps_per_contact=contact["steps_per_contact"], steps_per_strain=1.0 / (gamma * dt),
@@ -430,6 +448,60 @@ def engine_initial_state(St, phi, L, T0, seed):
 
     params = SimParams(St=St, phi=phi, L=L, T0=T0, seed=seed)
     return params, engine.init(params)
+
+
+def engine_warmup(params, state, strain, n_records=50, log=print):
+    """Run the engine ``strain`` units past its initial state (the transient); returns the final
+    state and the T record. The last quarter's mean T against the quarter before says whether
+    the transient is over (``steady_drift``)."""
+    from sheardiff.sim import engine
+
+    gamma = params.shear_rate
+    n_total = max(n_records, int(round(strain / (gamma * state.dt))))
+    per = max(1, n_total // n_records)
+    N = params.N
+    T_rec, t_rec = [], []
+    w0 = time.perf_counter()
+    for _ in range(n_records):
+        state = engine.advance(state, params, per)
+        C = np.asarray(state.peculiar_velocity())
+        T_rec.append(float((C * C).sum() / (3 * N)))
+        t_rec.append(float(state.time))
+    wall = time.perf_counter() - w0
+    q = max(1, n_records // 4)
+    T_last, T_prev = float(np.mean(T_rec[-q:])), float(np.mean(T_rec[-2 * q:-q]))
+    drift = (T_last - T_prev) / T_prev if T_prev > 0 else float("nan")
+    log(f"  engine warm-up: {state.time * gamma:.3g} strain in {wall:.1f} s; T {T_rec[0]:.4g} -> "
+        f"{T_last:.4g} (last quarter vs the one before: {drift:+.2%})")
+    return state, dict(strain=state.time * gamma, wall_s=wall, T_record=T_rec, t_record=t_rec,
+                       T_last_quarter=T_last, T_previous_quarter=T_prev, steady_drift=drift,
+                       lees_edwards_offset=float(params.L * (state.time * gamma - math.floor(state.time * gamma))))
+
+
+def simulate_point(St, phi, L, seed, T0, collisions_per_particle, log=print):
+    """The whole ``sheardiff.simulate`` of one paper point (transient, averaging, analysis)."""
+    import warnings
+
+    import sheardiff
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        w0, c0 = time.perf_counter(), time.process_time()
+        res = sheardiff.simulate(St=St, phi=phi, L=L, seed=seed, T0=T0,
+                                 collisions_per_particle=collisions_per_particle)
+        wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    s, d = res.summary_data, res.diagnostics
+    out = dict(wall_s=wall, cpu_s=cpu, simulated_time=float(s["time"]), t_steady=float(d["t_steady"]),
+               averaging_time=float(d["averaging_time"]), steps=int(s["steps"]), dt=float(s["dt"]),
+               T=float(s["T"]), collision_frequency=float(s["collision_frequency"]),
+               n_collisions_averaging=int(s["n_collisions"]), D22=float(np.asarray(s["D"])[1, 1]),
+               energy_balance_residual=float(s["energy_balance_residual"]),
+               T0=T0, collisions_per_particle=collisions_per_particle,
+               warnings=sorted({str(w.message) for w in caught if "nopython" not in str(w.message)}))
+    log(f"  sheardiff.simulate(St={St:g}, phi={phi:g}, L={L:g}, T0={T0:g}): {wall:.1f} s wall "
+        f"({cpu:.1f} s CPU) for t = {out['simulated_time']:.4g} (transient {out['t_steady']:.4g}); "
+        f"T = {out['T']:.4g}, 1/tau_c = {out['collision_frequency']:.4g}, D22 = {out['D22']:.4g}")
+    return out
 
 
 def engine_benchmark(params, state, strain_start, strain_timed, strain_observe, n_samples, repeats=3,
@@ -533,21 +605,27 @@ def run_case(lammps_cls, St, args, log=print):
         T_est, T_src = args.T_est, "--T-est"
     else:
         T_est, T_src = estimate_T(St, phi, gamma)
-    contact = contact_parameters(T_est, gamma, args.max_overlap, args.steps_per_contact)
     log(f"\n=== St = {St}, phi = {phi}, L = {L}, N = {N}: T_est = {T_est:.3g} ({T_src}) ===")
-    # Both codes start from the engine's own initial state (non-overlapping seeding, Maxwellian
-    # at T_est); --no-engine only skips the engine's timing.
+    # The engine's initial state (non-overlapping seeding, Maxwellian at T_est), run past the
+    # transient by the engine; that steady state is the start of both codes' windows.
     params, eng_state = engine_initial_state(St, phi, L, T_est, args.seed)
+    warm_strain = (args.warm_strain if args.warm_strain is not None
+                   else args.transient_tau_p * St)
+    eng_state, warm = engine_warmup(params, eng_state, warm_strain, log=log)
+    T_size = warm["T_last_quarter"] if warm["T_last_quarter"] > 0 else T_est
+    contact = contact_parameters(T_size, gamma, args.max_overlap, args.steps_per_contact)
     x0 = np.array(eng_state.x, dtype=float)
     v0 = np.array(eng_state.v, dtype=float)
-    init_src = "sheardiff.sim.engine.init (same state for both codes)"
+    tilt = tilt_from_offset(warm["lees_edwards_offset"], L)
+    init_src = (f"sheardiff engine steady state after {warm['strain']:.3g} strain from engine.init "
+                "(same state, Lees-Edwards offset as box tilt, for both codes)")
     have_engine, why = (False, "disabled by --no-engine") if args.no_engine else (True, None)
     case = dict(St=St, phi_requested=phi, L=L, N=N, T_est=T_est, T_est_source=T_src,
-                initial_state=init_src)
+                T_spring_sizing=T_size, initial_state=init_src, warmup=warm, initial_tilt=tilt)
     if lammps_cls is not None:
         case["lammps"] = lammps_benchmark(
             lammps_cls, x0, v0, L, St, gamma, contact, args.skin, args.start, args.timed,
-            args.observe, args.sample_every, args.seed + 1, repeats=args.repeats, log=log)
+            args.observe, args.sample_every, args.seed + 1, repeats=args.repeats, log=log, tilt=tilt)
         lm = case["lammps"]
         log(f"  LAMMPS observed: T = {lm['T']:.4g} (halves {lm['T_first_half']:.4g}, "
             f"{lm['T_second_half']:.4g}), 1/tau_c = {lm['collision_frequency']:.4g}, "
@@ -573,11 +651,11 @@ def run_case(lammps_cls, St, args, log=print):
     if lammps_cls is not None:
         for spec in args.variant or []:
             ov, spc = spec.split(":")
-            c2 = contact_parameters(T_est, gamma, float(ov), int(spc))
+            c2 = contact_parameters(T_size, gamma, float(ov), int(spc))
             log(f"  LAMMPS variant: max overlap target {ov}, {spc} steps per contact")
             var = lammps_benchmark(lammps_cls, x0, v0, L, St, gamma, c2, args.skin, args.start,
                                    args.timed, args.observe, args.sample_every, args.seed + 1,
-                                   repeats=args.repeats, log=log)
+                                   repeats=args.repeats, log=log, tilt=tilt)
             log(f"  LAMMPS variant observed: T = {var['T']:.4g}, 1/tau_c = {var['collision_frequency']:.4g}, "
                 f"max overlap = {var['max_overlap']:.3g} a, {var['wall_s_per_strain']:.2f} s/strain")
             if "engine" in case:
@@ -617,6 +695,31 @@ def run_case(lammps_cls, St, args, log=print):
         else:
             log(f"  LAMMPS time to answer (t = {case['lammps_time_to_answer']['simulated_time']:.0f}, "
                 f"tau_c from LAMMPS): {case['lammps_time_to_answer']['wall_s']:.0f} s")
+    # the whole paper point: sheardiff.simulate against LAMMPS over the same simulated time
+    if have_engine and not args.no_simulate:
+        try:
+            sim = simulate_point(St, phi, L, args.seed, args.simulate_T0, args.collisions_per_particle, log=log)
+            case["simulate"] = sim
+            if "lammps" in case:
+                lm = case["lammps"]
+                t_sim = sim["simulated_time"]
+                lw, lc = lm["wall_s_per_strain"] * gamma * t_sim, lm["cpu_s_per_strain"] * gamma * t_sim
+                case["paper_point"] = dict(
+                    simulated_time=t_sim, transient_time=sim["t_steady"], averaging_time=sim["averaging_time"],
+                    lammps_wall_s_estimated=lw, lammps_cpu_s_estimated=lc,
+                    simulate_wall_s=sim["wall_s"], simulate_cpu_s=sim["cpu_s"],
+                    ratio_wall=lw / sim["wall_s"], ratio_cpu=lc / sim["cpu_s"],
+                    note="LAMMPS steady-state s/strain (timed window) x the simulated time of this "
+                         "simulate() run (its own transient + averaging), against simulate()'s "
+                         "whole wall / CPU time")
+                pp = case["paper_point"]
+                log(f"  PAPER POINT (t = {t_sim:.4g}: transient {sim['t_steady']:.4g} + averaging "
+                    f"{sim['averaging_time']:.4g}): LAMMPS {lw:.0f} s wall / {lc:.0f} s CPU (estimated) vs "
+                    f"sheardiff.simulate {sim['wall_s']:.1f} s wall / {sim['cpu_s']:.1f} s CPU -> "
+                    f"RATIO {pp['ratio_wall']:.3g} wall, {pp['ratio_cpu']:.3g} CPU")
+        except Exception as exc:
+            case["simulate_error"] = f"{exc.__class__.__name__}: {exc}"
+            log(f"  simulate() failed: {case['simulate_error']}")
     return case
 
 
@@ -648,6 +751,16 @@ def markdown_summary(results: dict) -> str:
             rows.append(f"| {c['St']:g} | **ratio LAMMPS/engine** | | "
                         f"**{c['ratio_lammps_over_engine_wall_per_strain']:.3g}** | "
                         f"**{c['ratio_lammps_over_engine_cpu_per_strain']:.3g}** | | | | | | |")
+    pts = [c for c in results["cases"] if "paper_point" in c]
+    if pts:
+        rows += ["", "| St | simulated time (transient + averaging) | LAMMPS est. wall / CPU s | "
+                     "sheardiff.simulate wall / CPU s | ratio wall / CPU |", "|---|---|---|---|---|"]
+        for c in pts:
+            pp = c["paper_point"]
+            rows.append(f"| {c['St']:g} | {pp['simulated_time']:.4g} ({pp['transient_time']:.4g} + "
+                        f"{pp['averaging_time']:.4g}) | {pp['lammps_wall_s_estimated']:.0f} / "
+                        f"{pp['lammps_cpu_s_estimated']:.0f} | {pp['simulate_wall_s']:.1f} / "
+                        f"{pp['simulate_cpu_s']:.1f} | **{pp['ratio_wall']:.3g}** / **{pp['ratio_cpu']:.3g}** |")
     return "\n".join(rows)
 
 
@@ -657,7 +770,11 @@ def main(argv=None) -> int:
     ap.add_argument("--phi", type=float, default=0.15)
     ap.add_argument("--L", type=float, default=48.0)
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--start", type=float, default=0.5, help="strain before timing [-]")
+    ap.add_argument("--warm-strain", type=float, default=None,
+                    help="engine strain from its initial state to the steady state handed to both "
+                         "codes [-]; default transient_tau_p * St")
+    ap.add_argument("--start", type=float, default=0.5,
+                    help="strain from the steady state before timing, both codes [-]")
     ap.add_argument("--timed", type=float, default=1.0, help="timed strain window [-]")
     ap.add_argument("--observe", type=float, default=1.0, help="strain window with diagnostics [-]")
     ap.add_argument("--repeats", type=int, default=3,
@@ -670,7 +787,7 @@ def main(argv=None) -> int:
     ap.add_argument("--max-overlap", type=float, default=0.01, help="target overlap at fast impacts [a]")
     ap.add_argument("--skin", type=float, default=0.4, help="LAMMPS neighbour skin [a]")
     ap.add_argument("--transient-tau-p", type=float, default=5.0,
-                    help="transient assumed for time-to-answer, in units of tau_p")
+                    help="transient in units of tau_p: default warm-up and time-to-answer formula")
     ap.add_argument("--collisions-per-particle", type=float, default=600.0)
     ap.add_argument("--T-est", type=float, default=None,
                     help="a priori T (spring sizing and initial Maxwellian); default: theory estimate")
@@ -679,6 +796,10 @@ def main(argv=None) -> int:
                          "e.g. 0.05:20 (repeatable)")
     ap.add_argument("--suffix", default=None, help="LAMMPS accelerator suffix, e.g. omp or opt (1 thread)")
     ap.add_argument("--no-engine", action="store_true")
+    ap.add_argument("--no-simulate", action="store_true",
+                    help="skip timing the whole sheardiff.simulate() of the paper point")
+    ap.add_argument("--simulate-T0", type=float, default=0.0,
+                    help="T0 of the simulate() run (default 0: simulate's own default)")
     ap.add_argument("--no-drag-check", action="store_true")
     ap.add_argument("--out", default=DEFAULT_OUT)
     args = ap.parse_args(argv)
