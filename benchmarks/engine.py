@@ -2,7 +2,7 @@
 
 For St = 5 and 10 at phi = 0.15, L = 48 (N = 3960): init, a warm-up past the transient, then a
 timed window. Prints particle-steps/s, collisions/s, steps and wall seconds per unit strain,
-pair-list rebuilds per step, and compares with SPEC section 7 (LAMMPS: ~1e7 atom-steps/s but
+pair-list rebuilds per step, and compares with a planning estimate (LAMMPS: ~1e7 atom-steps/s but
 ~16000 steps per unit strain, i.e. ~4-7 wall s per unit strain at St = 10, phi = 0.15).
 
 Usage: python benchmarks/engine.py [--warm-strain 15] [--strain 3] [--St 5 10] [--repeat 3] [--cli]
@@ -65,7 +65,7 @@ def main(argv=None):
     print(" | ".join(keys))
     for r in rows:
         print(" | ".join(f"{r[k]:.4g}" if isinstance(r[k], float) else str(r[k]) for k in keys))
-    print("SPEC 7 reference: LAMMPS ~1e7 atom-steps/s x ~16000 steps/strain -> ~4-7 wall s per unit strain "
+    print("planning estimate: LAMMPS ~1e7 atom-steps/s x ~16000 steps/strain -> ~4-7 wall s per unit strain "
           "(St = 10, phi = 0.15)")
     if a.cli:
         t0 = time.perf_counter()
