@@ -1,6 +1,6 @@
 """Input parameters of a simulation, validated early.
 
-Units are the paper's (SPEC section 1): particle radius ``a = 1``, particle mass ``m = 1``,
+Units are the paper's (section II, dimensionless form): particle radius ``a = 1``, particle mass ``m = 1``,
 time unit ``1/shear_rate`` when there is shear. Axes are fixed once for the whole package:
 1 = flow, 2 = gradient, 3 = vorticity.
 
@@ -44,7 +44,7 @@ def _check(condition: bool, message: str) -> None:
 
 
 def n_particles(phi: float, L: float) -> int:
-    """``N = round(phi L^3 / (4 pi a^3 / 3))`` (SPEC section 1). [-]"""
+    """``N = round(phi L^3 / (4 pi a^3 / 3))`` (paper section II: phi set by the number of particles in a fixed box). [-]"""
     return int(round(phi * L**3 / (4.0 * math.pi / 3.0)))
 
 

@@ -1,4 +1,4 @@
-"""Observables: pure functions and accumulators with no engine knowledge (SPEC section 3).
+"""Observables: pure functions and accumulators with no engine knowledge (paper sections III-IV).
 
 Accumulators follow one pattern: construct, ``update(sample)`` at equal intervals, read the
 results as properties (``MultiTauMSD.msd``, ``MultiTauVACF.vacf``, ``VelocityPDF.pdf``).

@@ -1,7 +1,7 @@
 """Block averages with statistical errors (Flyvbjerg & Petersen 1989, level as in Lee et al. 2011).
 
 A time series of a stationary observable (the kinetic stress ``T_ij(t)`` sampled along a run,
-SPEC section 3) is correlated in time, so ``std/sqrt(n)`` underestimates the error of its mean.
+paper section III) is correlated in time, so ``std/sqrt(n)`` underestimates the error of its mean.
 Blocking replaces the series by means of neighbouring pairs, again and again; once the blocks
 are longer than the correlation time the naive variance of the mean of the blocked series is
 the true one. The level is chosen automatically by the criterion of Lee, Drummond & Needs

@@ -1,4 +1,5 @@
-"""Velocity autocorrelation and the Green-Kubo self-diffusion tensor (SPEC section 3).
+"""Velocity autocorrelation and the Green-Kubo self-diffusion tensor (paper section IV.B: the integral of the
+Lagrangian velocity autocorrelation, equivalent to Eq. (10)).
 
 ``D_ij = int_0^inf <C_i(0) C_j(t)> dt``
 

@@ -1,4 +1,5 @@
-"""Steady-state detection on a time series (SPEC section 2: "discard the transient, detect it").
+"""Steady-state detection on a time series (paper section II: statistics are formed
+after the system has reached its steady state).
 
 The run loop records the granular temperature ``T(t)`` during the transient and asks
 :func:`detect_steady_state` where its plateau starts. The truncation point is the Marginal

@@ -1,4 +1,5 @@
-"""Kinetic and collisional stress, pressure and the shear energy balance (SPEC section 3).
+"""Kinetic and collisional stress, pressure and the shear energy balance (paper section III;
+docs/theory.md, section 3).
 
 - kinetic stress ``T_ij = <C_i C_j>`` (paper section III), ``T = T_ii / 3``;
 - collisional stress (virial) ``P^c_ij = (1/(V t)) sum_coll r_AB,i dp_A,j`` (m = 1), with
@@ -87,7 +88,8 @@ def energy_balance_terms(T_ij, P_c, n: float, tau_p: float, shear_rate: float, l
 
 
 def energy_balance_residual(T_ij, P_c, n: float, tau_p: float, shear_rate: float, loss_rate: float = 0.0) -> float:
-    """Relative residual of the steady energy balance (SPEC section 3). [-]
+    """Relative residual of the steady energy balance (trace of the second-moment balance from
+    Eq. (2); docs/theory.md, section 3). [-]
 
     ``(production - drag - loss) / max(|production|, drag + loss)`` with the terms of
     :func:`energy_balance_terms`; 0 when every term vanishes (no shear, no drag, elastic).

@@ -1,4 +1,5 @@
-"""Velocity distribution per component (SPEC section 3, "velocity pdf per component").
+"""Velocity distribution per component (paper section III: the pdf f and its
+Maxwellian f0, Eq. (3)).
 
 :class:`VelocityPDF` histograms the peculiar velocity ``C`` of every particle at every sample
 on fixed bins; :attr:`VelocityPDF.pdf` is normalised by all samples, so that
