@@ -25,7 +25,8 @@ import math
 from dataclasses import dataclass
 
 __all__ = ["StudySettings", "PAPER", "QUICK", "PAPER_ST", "PAPER_PHI", "DT_RULES", "DEFAULT_DT_RULE",
-           "PAPER_DT_FACTOR", "DRAG_STEPS_PER_TAU_P", "MAX_MOVE_PER_STEP", "time_step", "a_priori_tau_c"]
+           "PAPER_DT_FACTOR", "DRAG_STEPS_PER_TAU_P", "MAX_MOVE_PER_STEP", "time_step", "a_priori_tau_c",
+           "IGNITION_RATIO", "regime"]
 
 #: Stokes numbers of the paper's study (section II, Figs. 1-7). [-]
 PAPER_ST = (10.0, 5.0, 3.5, 1.0)
@@ -73,6 +74,31 @@ NO_DRAG_STEP_TAU_C = 0.5
 MAX_STRAIN_PER_STEP = 0.25
 #: Paper rule, dilute agitated limit (section II, "dt << a/sqrt(T)"): largest move per step. [a]
 MAX_MOVE_PER_STEP = 0.05
+
+
+#: Regime rule (section II): a point is "ignited" if kinetic theory has a branch with
+#: ``tau_p/tau_c`` above this ratio (the hottest such branch), else "quenched". [-]
+IGNITION_RATIO = 1.0
+
+
+def regime(ignited_ratio, ignited_T) -> tuple[str, int | None]:
+    """The paper's a-priori regime rule at one (St, phi) (section II, the two ``tau_c`` estimates).
+
+    ignited_ratio : ``tau_p/tau_c`` of each ignited branch (nan where a branch is absent). [-]
+    ignited_T : ``T`` of each ignited branch. [(gamma a)^2]
+
+    Returns ``("ignited", branch index)`` for the hottest branch with ``tau_p/tau_c >
+    IGNITION_RATIO``, else ``("quenched", None)``.
+    """
+    import numpy as np
+
+    ratio = np.atleast_1d(np.asarray(ignited_ratio, float))
+    T = np.atleast_1d(np.asarray(ignited_T, float))
+    ok = np.isfinite(ratio) & np.isfinite(T) & (ratio > IGNITION_RATIO)
+    if not ok.any():
+        return "quenched", None
+    idx = np.flatnonzero(ok)
+    return "ignited", int(idx[np.argmax(T[idx])])
 
 
 def a_priori_tau_c(St: float, phi: float, e: float = 1.0, shear_rate: float = 1.0, T0: float = 0.0) -> float:

@@ -14,10 +14,12 @@ import click
 
 from sheardiff.cli.sweep import load_run_fn, sweep_options
 
-#: The paper's study (section II). [-]
-FULL = {"L": 48.0, "collisions_per_particle": 600.0, "seeds": 1}
-#: The quick variant: same grid, smaller box and shorter averaging (see docs / report).
-QUICK = {"L": 32.0, "collisions_per_particle": 200.0, "seeds": 1}
+from sheardiff.settings import PAPER, QUICK as _QUICK
+
+#: The paper's study (section II), from :mod:`sheardiff.settings`. [-]
+FULL = {"L": PAPER.L, "collisions_per_particle": PAPER.collisions_per_particle, "seeds": PAPER.seeds}
+#: The quick variant: same grid, smaller box and shorter averaging (:data:`sheardiff.settings.QUICK`).
+QUICK = {"L": _QUICK.L, "collisions_per_particle": _QUICK.collisions_per_particle, "seeds": _QUICK.seeds}
 
 
 def study_points(variant: dict, e: float = 1.0, max_time=None) -> list[dict]:
@@ -31,7 +33,8 @@ def study_points(variant: dict, e: float = 1.0, max_time=None) -> list[dict]:
 @click.command(name="reproduce")
 @click.option("--quick/--full", "quick", default=True, show_default=True,
               help=f"--quick: L = {QUICK['L']:g}, {QUICK['collisions_per_particle']:g} collisions/particle "
-                   f"(under 15 min on 2 cores); --full: the paper's L = 48, 600 collisions/particle.")
+                   f"(under 15 min on 2 cores); --full: the paper's L = {FULL['L']:g}, "
+                   f"{FULL['collisions_per_particle']:g} collisions/particle.")
 @sweep_options
 @click.option("--out", "out_dir", default="figures", show_default=True, type=click.Path(file_okay=False),
               help="Output directory for the figures and report.md.")

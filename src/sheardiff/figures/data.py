@@ -17,11 +17,12 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
+from sheardiff.settings import PAPER, regime
 from sheardiff.store import STATUS_COMPLETE, Store, code_version
 
 #: The paper's run sizes (section II): box side and collisions per particle. [a], [-]
-PAPER_L = 48.0
-PAPER_COLLISIONS_PER_PARTICLE = 600.0
+PAPER_L = PAPER.L
+PAPER_COLLISIONS_PER_PARTICLE = PAPER.collisions_per_particle
 #: Fine phi grid of the theory lines. [-]
 PHI_LINE = np.round(np.linspace(0.01, 0.35, 69), 6)
 
@@ -89,17 +90,9 @@ def theory_tables(St, phi, e: float = 1.0) -> dict:
 
 
 def pick_regime(ignited_ratio, ignited_T) -> tuple[str, int | None]:
-    """The theory branch used at one (St, phi): ignited if a branch exists with
-    tau_p/tau_c > 1 (the hottest such branch), else quenched (same rule as
-    ``theory.a_priori_tau_c``). Returns ``(regime, branch index or None)``.
-    """
-    ratio = np.asarray(ignited_ratio, float)
-    T = np.asarray(ignited_T, float)
-    ok = np.isfinite(ratio) & np.isfinite(T) & (ratio > 1.0)
-    if not ok.any():
-        return "quenched", None
-    idx = np.flatnonzero(ok)
-    return "ignited", int(idx[np.argmax(T[idx])])
+    """The theory branch used at one (St, phi): :func:`sheardiff.settings.regime`, the same rule
+    as ``theory.a_priori_tau_c``. Returns ``(regime, branch index or None)``."""
+    return regime(ignited_ratio, ignited_T)
 
 
 # --------------------------------------------------------------------------- simulations
@@ -246,7 +239,7 @@ def variant_of(runs: pd.DataFrame, force_quick: bool = False) -> str | None:
         Ns = f", N = {int(runs['N'].min())}-{int(runs['N'].max())}"
     cs = "/".join(f"{c:g}" for c in cpp)
     return (f"quick variant: L = {Ls} a{Ns}, {cs} collisions/particle, {seeds} seed(s)"
-            f" (paper: L = 48 a, 600)")
+            f" (paper: L = {PAPER_L:g} a, {PAPER_COLLISIONS_PER_PARTICLE:g})")
 
 
 def load_study(store_path, L=None, collisions_per_particle=None, force_quick: bool = False) -> Study:

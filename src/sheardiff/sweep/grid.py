@@ -9,11 +9,7 @@ import itertools
 import math
 
 from sheardiff.params import ParameterError
-
-#: The paper's Stokes numbers (Fig. 1-7), highest first as in its legends. [-]
-PAPER_ST = (10.0, 5.0, 3.5, 1.0)
-#: The paper's volume fractions. [-]
-PAPER_PHI = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)
+from sheardiff.settings import PAPER_PHI, PAPER_ST  # the paper's grid (Figs. 1-7), one source
 
 
 def _round(x: float) -> float:

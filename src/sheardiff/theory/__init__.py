@@ -19,11 +19,12 @@ from .timescales import tau_c_ignited, tau_c_quenched, tau_c_quenched_derived, t
 
 def _a_priori_state(St, phi, e, shear_rate):
     """(T, tau_c) in shear units for the engine's rule; T in (gamma a)^2, tau_c in 1/gamma."""
+    from sheardiff.settings import regime
+
     branches = ignited(St, phi, e) if phi < 0.64 else []
-    if branches:
-        b = branches[0]  # highest T: the smallest tau_c, the safe choice for the time step
-        if b.tau_p_over_tau_c > 1.0:
-            return b.T, b.tau_c
+    kind, k = regime([b.tau_p_over_tau_c for b in branches], [b.T for b in branches]) if branches else ("quenched", None)
+    if kind == "ignited":
+        return branches[k].T, branches[k].tau_c
     T_q = float(quenched(St, phi, e).T) if math.isfinite(St) else 0.0
     return T_q, float(tau_c_quenched(phi, 1.0))
 
