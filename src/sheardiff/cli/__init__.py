@@ -1,8 +1,9 @@
 """Command-line interface: ``sheardiff <command> --help``.
 
 Each command lives in its own module (``sheardiff.cli.<name>``) exposing ``command``; the
-group loads them lazily so ``sheardiff --help`` stays fast. A :class:`ParameterError`
-anywhere below becomes one line on stderr and exit status 2, never a traceback.
+group loads them lazily so ``sheardiff --help`` stays fast. A :class:`ParameterError` (bad
+input) or :class:`sheardiff.errors.EnvironmentProblem` (unusable store directory, unreachable
+scheduler) anywhere below becomes one line on stderr and exit status 2, never a traceback.
 """
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import importlib
 
 import click
 
+from sheardiff.errors import EnvironmentProblem
 from sheardiff.params import ParameterError
 
 _COMMANDS = {
@@ -18,6 +20,7 @@ _COMMANDS = {
     "sweep": "Run a parameter sweep on Dask into a results store.",
     "figures": "Draw the paper's eight figures (and report.md) from a results store.",
     "reproduce": "The whole study: sweep + figures + report (--quick or --full).",
+    "store": "Inspect a results store: `store verify` checks every run file.",
 }
 
 
@@ -39,8 +42,8 @@ class _LazyGroup(click.Group):
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
-        except ParameterError as exc:
-            click.echo(f"error: {exc}", err=True)
+        except (ParameterError, EnvironmentProblem) as exc:
+            click.echo(f"error: {' '.join(str(exc).split())}", err=True)
             ctx.exit(2)
 
 

@@ -30,7 +30,7 @@ def sweep_options(f):
                      help="Address of a running Dask scheduler (dask-jobqueue, Kubernetes, ...); "
                           "default: a LocalCluster on this machine.")(f)
     f = click.option("--store", "store_path", default="results", show_default=True,
-                     type=click.Path(file_okay=False), help="Results store directory.")(f)
+                     type=click.Path(), help="Results store directory.")(f)
     return f
 
 
@@ -47,24 +47,39 @@ def sweep_options(f):
               help="Collisions per particle during averaging.")
 @click.option("--max-time", type=float, default=None, help="Cap on simulated time per run [1/gamma].")
 @sweep_options
+@click.option("--connect-timeout", type=float, default=5.0, show_default=True,
+              help="Seconds to try reaching --scheduler before giving up (exit 2).")
+@click.option("--wait/--no-wait", default=True, show_default=True,
+              help="Wait for points another live sweep is computing (--no-wait: leave them to it, "
+                   "count them as in_progress).")
+@click.option("--claim-timeout", type=float, default=120.0, show_default=True,
+              help="Seconds without heartbeat after which another sweep's claim on a point expires.")
 @click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar over runs.")
 @click.option("--run-fn", default=None, hidden=True, help="Alternative task body 'module:function'.")
 def command(St, phi, seeds, first_seed, e, L, collisions_per_particle, max_time, store_path, scheduler, workers,
-            progress, run_fn):
+            connect_timeout, wait, claim_timeout, progress, run_fn):
     """Run every (St, phi, seed) point on Dask into a results store.
 
-    Points already complete in the store are skipped; failed or missing ones are run. A
-    failing run is recorded with its error and does not stop the others.
+    Points already complete in the store are skipped; failed, missing or quarantined ones
+    are run, the longest (predicted) first. A failing run is recorded with its error and does
+    not stop the others. Several sweeps may share a store: each point is claimed, and a point
+    claimed by a live sweep is not computed twice. Prints one JSON line: points, skipped,
+    submitted, complete, failed, elsewhere (finished by another sweep meanwhile), in_progress
+    (left to another sweep), wall_time_s. Exit 1 if a run failed, 2 on bad input, an unusable
+    store or an unreachable scheduler.
     """
     from sheardiff.sweep import grid_points, parse_values, run_sweep
 
     points = grid_points(parse_values(St, "--St"), parse_values(phi, "--phi"), seeds=seeds, first_seed=first_seed,
                          e=e, L=L, collisions_per_particle=collisions_per_particle, max_time=max_time)
+    if not connect_timeout > 0:
+        raise ParameterError(f"--connect-timeout must be > 0 seconds; got {connect_timeout}")
+    if not claim_timeout > 0:
+        raise ParameterError(f"--claim-timeout must be > 0 seconds; got {claim_timeout}")
     report = run_sweep(points, store_path, scheduler=scheduler, workers=workers, run_fn=load_run_fn(run_fn),
-                       progress=progress)
-    click.echo(json.dumps({"store": str(store_path), "points": report.n_points, "skipped": report.n_skipped,
-                           "submitted": report.n_submitted, "complete": report.n_complete,
-                           "failed": report.n_failed, "wall_time_s": round(report.wall_time_s, 2)}))
+                       progress=progress, wait=wait, claim_timeout_s=claim_timeout,
+                       connect_timeout_s=connect_timeout)
+    click.echo(json.dumps({"store": str(store_path)} | report.summary()))
     for key, err in report.failures.items():
         click.echo(f"failed {key}: {err.strip().splitlines()[-1] if err.strip() else err}", err=True)
     if report.n_failed:

@@ -3,7 +3,15 @@
 The client side (this module) owns the store: each task returns its ``xarray.Dataset`` (or
 its error text) and the client writes it atomically as soon as it arrives
 (``distributed.as_completed``), so killing the sweep loses only the runs still in flight,
-and a second sweep over the same store submits only what is missing or failed.
+and a second sweep over the same store submits only what is missing, failed or quarantined
+(a run file that fails verification counts as missing, see :mod:`sheardiff.store`).
+
+Points are submitted longest first (:func:`sheardiff.sweep.cost.predicted_cost`, also passed
+to Dask as the task priority). Before a point is submitted the sweep claims it
+(:mod:`sheardiff.sweep.claims`); a point claimed by another live sweep is not computed again:
+the sweep waits for it (``wait=True``) or leaves it to its owner and reports it as
+``in_progress``. A worker process that dies (``kill -9``, out of memory) loses only its
+running task, which the scheduler runs again on another worker.
 
 Where the work runs:
 
@@ -23,7 +31,14 @@ import time
 import uuid
 from dataclasses import dataclass, field
 
+from sheardiff.errors import SchedulerError
 from sheardiff.store import STATUS_COMPLETE, STATUS_FAILED, Store, format_exception, normalise_inputs, run_key
+
+from .claims import DEFAULT_CLAIM_TIMEOUT_S, Claims
+from .cost import order_by_cost
+
+#: Seconds to wait for a Dask scheduler to answer before giving up. [s]
+DEFAULT_CONNECT_TIMEOUT_S = 5.0
 
 #: Environment of LocalCluster worker processes: one compute thread per process.
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
@@ -73,7 +88,10 @@ class SweepReport:
     n_submitted : tasks sent to Dask. [-]
     n_complete : tasks that finished and were stored. [-]
     n_failed : tasks recorded as failed (error text in the store). [-]
+    n_elsewhere : points another sweep finished (complete or failed) while this one ran. [-]
+    n_in_progress : points left to another live sweep, unfinished (``wait=False``). [-]
     keys : store key of every point, in the order given. [-]
+    submitted : store keys in the order they were submitted (longest predicted first). [-]
     failures : key -> error text of this sweep's failed tasks. [-]
     wall_time_s : wall-clock time of the sweep. [s]
     """
@@ -83,9 +101,18 @@ class SweepReport:
     n_submitted: int = 0
     n_complete: int = 0
     n_failed: int = 0
+    n_elsewhere: int = 0
+    n_in_progress: int = 0
     keys: list = field(default_factory=list)
+    submitted: list = field(default_factory=list)
     failures: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
+
+    def summary(self) -> dict:
+        """The counts as the CLI prints them (``points``, ``skipped``, ``submitted``, ...)."""
+        return {"points": self.n_points, "skipped": self.n_skipped, "submitted": self.n_submitted,
+                "complete": self.n_complete, "failed": self.n_failed, "elsewhere": self.n_elsewhere,
+                "in_progress": self.n_in_progress, "wall_time_s": round(self.wall_time_s, 2)}
 
 
 def default_workers() -> int:
@@ -97,15 +124,27 @@ def default_workers() -> int:
 
 
 @contextlib.contextmanager
-def connect(scheduler: str | None = None, workers: int | None = None):
+def connect(scheduler: str | None = None, workers: int | None = None,
+            timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S):
     """A ``distributed.Client``: to ``scheduler`` if given, else to a new LocalCluster.
 
     ``workers`` sizes the LocalCluster (processes, 1 thread each); ignored with an address.
+    ``timeout_s``: how long to try reaching ``scheduler``. [s] Raises
+    :class:`sheardiff.errors.SchedulerError` (address and reason) when it cannot be reached.
     """
     from distributed import Client, LocalCluster
 
     if scheduler:
-        client = Client(scheduler)
+        if not timeout_s > 0:
+            from sheardiff.params import ParameterError
+
+            raise ParameterError(f"connect timeout must be > 0 seconds; got {timeout_s}")
+        try:
+            client = Client(scheduler, timeout=timeout_s)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise SchedulerError(f"--scheduler {scheduler}: cannot reach a Dask scheduler within "
+                                 f"{timeout_s:g} s: {reason}") from None
         try:
             yield client
         finally:
@@ -130,7 +169,8 @@ def plan(points, store) -> tuple[list[tuple[str, dict]], list[str], list[str]]:
     """Split ``points`` into (to run, keys already complete, all keys) for ``store``.
 
     Every point is validated and normalised first (``ParameterError`` before any work);
-    duplicate points are run once.
+    duplicate points are run once. A run file that fails verification is quarantined (with
+    a warning naming it) and its point is to run. "To run" is in the order given.
     """
     store = store if isinstance(store, Store) else Store(store)
     todo, done, keys, seen = [], [], [], set()
@@ -148,9 +188,19 @@ def plan(points, store) -> tuple[list[tuple[str, dict]], list[str], list[str]]:
     return todo, done, keys
 
 
+def _task_error(fut) -> str:
+    try:
+        exc = fut.exception()
+        return format_exception(exc) if exc is not None else f"task {fut.status}"
+    except Exception as exc2:  # pragma: no cover
+        return f"task {fut.status}: {exc2!r}"
+
+
 def run_sweep(points, store, *, scheduler: str | None = None, workers: int | None = None, client=None,
-              run_fn=None, progress: bool = True) -> SweepReport:
-    """Run every point not yet complete in ``store``; store each result as it arrives.
+              run_fn=None, progress: bool = True, wait: bool = True,
+              claim_timeout_s: float = DEFAULT_CLAIM_TIMEOUT_S, poll_s: float = 1.0,
+              connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S) -> SweepReport:
+    """Run every point not yet complete in ``store``, longest first; store each result as it arrives.
 
     Parameters
     ----------
@@ -162,45 +212,61 @@ def run_sweep(points, store, *, scheduler: str | None = None, workers: int | Non
     run_fn : task body ``run_fn(**inputs) -> Result | Dataset`` (default ``sheardiff.simulate``);
         must be picklable for process workers. [-]
     progress : tqdm progress bar over runs on stderr. [-]
+    wait : wait for points that another live sweep has claimed (and take them over if that
+        sweep dies); ``False``: leave them to it and count them as ``n_in_progress``. [-]
+    claim_timeout_s : heartbeat age after which another sweep's claim expires. [s]
+    poll_s : how often points claimed elsewhere are looked at while waiting. [s]
+    connect_timeout_s : how long to try reaching ``scheduler``. [s]
+
+    Raises :class:`sheardiff.errors.StoreError` if the store cannot be created or written and
+    :class:`sheardiff.errors.SchedulerError` if the scheduler cannot be reached, both before
+    any work.
     """
     from distributed import as_completed
     from tqdm.auto import tqdm
 
     t0 = time.perf_counter()
     store = store if isinstance(store, Store) else Store(store)
-    store.create()
+    todo, done, keys = plan(points, store)  # ParameterError first: it is the user's to fix
+    store.ensure_writable()
     store.remove_stale_temporaries()
-    todo, done, keys = plan(points, store)
+    todo = order_by_cost(todo)
     report = SweepReport(n_points=len(keys), n_skipped=len(done), keys=keys)
     if not todo:
         report.wall_time_s = time.perf_counter() - t0
         return report
 
-    ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers)
-    with ctx as cl:
-        token = uuid.uuid4().hex[:8]
-        futures, meta = [], {}
-        for key, inputs in todo:
-            fut = cl.submit(execute_point, inputs, run_fn, key=f"sheardiff-{key}-{token}", pure=False, retries=0)
-            futures.append(fut)
+    claims = Claims(store, timeout_s=claim_timeout_s)
+    ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers, connect_timeout_s)
+    with ctx as cl, claims:
+        token = claims.sweep_id
+        meta = {}
+        pending = as_completed([])
+        elsewhere: dict[str, tuple[dict, int, float]] = {}  # key -> (inputs, priority, first seen)
+        bar = tqdm(total=len(todo), desc="runs", unit="run", disable=not progress, dynamic_ncols=True)
+
+        def finished_elsewhere(key: str) -> None:
+            report.n_elsewhere += 1
+            bar.update(1)
+
+        def claim_and_submit(key: str, inputs: dict, priority: int) -> bool:
+            """Submit ``key`` if this sweep gets its claim; ``False`` if a live sweep holds it."""
+            if not claims.try_claim(key):
+                return False
+            if store.is_complete(key):  # finished by another sweep between planning and claiming
+                claims.release(key)
+                finished_elsewhere(key)
+                return True
+            fut = cl.submit(execute_point, inputs, run_fn, key=f"sheardiff-{key}-{token}", pure=False,
+                            retries=0, priority=priority)
             meta[fut.key] = (key, inputs)
-        report.n_submitted = len(futures)
-        bar = tqdm(total=len(futures), desc="runs", unit="run", disable=not progress, dynamic_ncols=True)
-        try:
-            pending = as_completed(futures)
-            del futures  # as_completed holds them; each is released once stored
-            for fut in pending:
-                key, inputs = meta[fut.key]
-                if fut.status == "finished":
-                    outcome = fut.result()
-                else:  # the task itself died (worker killed, unpicklable result, ...)
-                    try:
-                        exc = fut.exception()
-                        error = format_exception(exc) if exc is not None else f"task {fut.status}"
-                    except Exception as exc2:  # pragma: no cover
-                        error = f"task {fut.status}: {exc2!r}"
-                    outcome = {"status": STATUS_FAILED, "error": error}
-                fut.release()
+            pending.add(fut)
+            report.n_submitted += 1
+            report.submitted.append(key)
+            return True
+
+        def store_outcome(key: str, inputs: dict, outcome: dict) -> None:
+            try:
                 if outcome["status"] == STATUS_COMPLETE:
                     try:
                         store.write_result(key, inputs, outcome["dataset"])
@@ -212,10 +278,58 @@ def run_sweep(points, store, *, scheduler: str | None = None, workers: int | Non
                     store.write_failure(key, inputs, outcome["error"])
                     report.n_failed += 1
                     report.failures[key] = outcome["error"]
-                bar.update(1)
-                bar.set_postfix(failed=report.n_failed, refresh=False)
+            finally:
+                claims.release(key)  # after the write: "no claim and a run file" means done
+
+        def look_at_elsewhere() -> None:
+            for key, (inputs, priority, seen_at) in list(elsewhere.items()):
+                if store.is_complete(key):
+                    del elsewhere[key]
+                    finished_elsewhere(key)
+                    continue
+                state, _, _ = claims.inspect(key)
+                if state == "live":
+                    continue
+                fail = store.failure_path(key)
+                try:
+                    failed_meanwhile = fail.stat().st_mtime >= seen_at - 1.0
+                except FileNotFoundError:
+                    failed_meanwhile = False
+                if state == "free" and failed_meanwhile:  # its owner recorded a failure and let go
+                    del elsewhere[key]
+                    finished_elsewhere(key)
+                elif claim_and_submit(key, inputs, priority):  # released without a result, or expired
+                    del elsewhere[key]
+
+        try:
+            n = len(todo)
+            for rank, (key, inputs) in enumerate(todo):
+                if not claim_and_submit(key, inputs, n - rank):
+                    elsewhere[key] = (inputs, n - rank, time.time())
+            if not wait:
+                report.n_in_progress = len(elsewhere)
+                elsewhere.clear()
+            last_look = time.monotonic()
+            while not pending.is_empty() or elsewhere:
+                if elsewhere:
+                    batch = pending.next_batch(block=False) if not pending.is_empty() else []
+                    if time.monotonic() - last_look >= poll_s:
+                        look_at_elsewhere()
+                        last_look = time.monotonic()
+                    if not batch:
+                        time.sleep(min(0.1, poll_s))
+                else:
+                    batch = pending.next_batch(block=True)
+                for fut in batch:
+                    key, inputs = meta.pop(fut.key)
+                    # the task itself died (unpicklable result, KilledWorker after repeated deaths, ...)
+                    outcome = fut.result() if fut.status == "finished" else \
+                        {"status": STATUS_FAILED, "error": _task_error(fut)}
+                    fut.release()
+                    store_outcome(key, inputs, outcome)
+                    bar.update(1)
+                    bar.set_postfix(failed=report.n_failed, refresh=False)
         finally:
             bar.close()
     report.wall_time_s = time.perf_counter() - t0
     return report
-

@@ -1,0 +1,81 @@
+"""Predicted cost of a run, so that a sweep submits the longest runs first (issue 7).
+
+With the longest runs first, a sweep over many points does not end waiting for one big run
+that started last. The model follows the run loop of ``sheardiff.simulate``:
+
+- collision time ``tau_c`` a priori: :func:`sheardiff.theory.a_priori_tau_c` (the engine's
+  time-step rule uses the same), relaxation time ``tau_p = St / gamma``;
+- a particle has ``t / tau_c`` collisions in a time ``t`` (``tau_c = N t / (2 n_coll)``);
+- transient: ``max(transient_collisions tau_c, transient_tau_p tau_p)``;
+- averaging: ``collisions_per_particle tau_c`` collisions, and at least
+  :data:`DIFFUSIVE_TAU_P` ``tau_p`` for a diffusive MSD window, but no more than
+  ``max_collisions_factor collisions_per_particle tau_c``;
+- simulated time ``t_run`` = transient + averaging, capped by ``max_time``;
+- the engine is time-stepped, ``dt = min(tau_p, tau_c) / dt_factor``, and every step costs
+  ~ N (cell lists, drift, the few collisions of the step), so
+
+  ``cost = N t_run / dt``  [particle-steps]
+
+The number of collisions simulated, ``N t_run / (2 tau_c)``, is at most ``dt_factor / 2``
+times smaller and ordered alike wherever ``tau_c < tau_p``. Only the order of the costs
+matters; the absolute value is a rough estimate.
+"""
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+#: Defaults of the ``sheardiff.simulate`` options the model uses (a point may override them).
+SIMULATE_DEFAULTS = {"transient_collisions": 20.0, "transient_tau_p": 3.0, "max_collisions_factor": 20.0}
+#: Relaxation times of averaging needed for a diffusive MSD window. [-]
+DIFFUSIVE_TAU_P = 20.0
+
+
+@functools.lru_cache(maxsize=4096)
+def _tau_c(St: float, phi: float, e: float, shear_rate: float, T0: float) -> float:
+    from sheardiff.theory import a_priori_tau_c
+
+    return float(a_priori_tau_c(St, phi, e, shear_rate, T0))
+
+
+def predicted_cost(inputs: dict) -> float:
+    """Predicted work of one run (``N t_run / dt``, see the module docstring). [particle-steps]
+
+    ``inputs``: a point as given to ``sheardiff.simulate`` (validated by ``SimParams``).
+    Returns ``inf`` when the run has no finite length (no shear, ``T0 = 0``, no ``max_time``).
+    """
+    from sheardiff.params import SimParams
+
+    fields = {f.name for f in dataclasses.fields(SimParams) if f.init}
+    p = SimParams(**{k: v for k, v in inputs.items() if k in fields})
+    opts = {k: float(inputs.get(k, v)) for k, v in SIMULATE_DEFAULTS.items()}
+    tau_p = float(p.tau_p)
+    St = tau_p * p.shear_rate if p.shear_rate > 0 else math.inf
+    try:
+        tau_c = _tau_c(St, float(p.phi), float(p.e), float(p.shear_rate), float(p.T0))
+    except Exception:  # theory without a solution here: order by N and collisions alone
+        return float(p.N) * float(p.collisions_per_particle)
+    if not tau_c > 0:
+        return float(p.N) * float(p.collisions_per_particle)
+    cpp = float(p.collisions_per_particle)
+    finite_tau_p = math.isfinite(tau_p)
+    transient = max(opts["transient_collisions"] * tau_c, opts["transient_tau_p"] * tau_p if finite_tau_p else 0.0)
+    averaging = max(cpp * tau_c, DIFFUSIVE_TAU_P * tau_p if finite_tau_p else 0.0)
+    averaging = min(averaging, opts["max_collisions_factor"] * cpp * tau_c)
+    t_run = transient + averaging
+    if p.max_time is not None:
+        t_run = min(t_run, float(p.max_time))
+    dt = min(tau_p, tau_c) / float(p.dt_factor)
+    cost = p.N * t_run / dt
+    return cost if not math.isnan(cost) else math.inf
+
+
+def order_by_cost(todo: list[tuple[str, dict]]) -> list[tuple[str, dict]]:
+    """``(key, inputs)`` pairs in decreasing :func:`predicted_cost` (ties keep their order)."""
+    costs = [predicted_cost(inputs) for _, inputs in todo]
+    order = sorted(range(len(todo)), key=lambda i: -costs[i])
+    return [todo[i] for i in order]
+
+
+__all__ = ["predicted_cost", "order_by_cost", "DIFFUSIVE_TAU_P", "SIMULATE_DEFAULTS"]
