@@ -388,9 +388,14 @@ class Store:
         """
         self.create()
         for d in (self.path, self.runs_dir, self.failed_dir, self.claims_dir):
-            try:
-                atomic_write_bytes(d / ".write-probe", b"")
-                (d / ".write-probe").unlink()
+            try:  # a unique temporary: concurrent sweeps probe the same store
+                probe = _temp_path(d / "write-probe")
+                try:
+                    probe.write_bytes(b"probe")
+                    with builtins.open(probe, "rb") as fh:
+                        os.fsync(fh.fileno())
+                finally:
+                    probe.unlink(missing_ok=True)
             except OSError as exc:
                 raise StoreError(f"store {self.path}: directory {d} is not writable: {exc.strerror or exc}") from None
         return self

@@ -92,3 +92,9 @@ def worker_pid_run(**inputs):
     ds = synthetic_dataset(**inputs)
     ds.attrs["worker_pid"] = os.getpid()
     return ds
+
+
+def counting_sleepy_run(**inputs):
+    """:func:`counting_run` that takes ``$SHEARDIFF_TEST_SLEEP`` seconds (default 0.3)."""
+    time.sleep(float(os.environ.get("SHEARDIFF_TEST_SLEEP", "0.3")))
+    return counting_run(**inputs)
