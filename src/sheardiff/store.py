@@ -372,9 +372,10 @@ class Store:
             if not marker.exists():
                 atomic_write_bytes(marker, json.dumps({"layout_version": LAYOUT_VERSION,
                                                        "created_by": f"sheardiff {code_version()}"}).encode())
-        except FileExistsError as exc:
-            raise StoreError(f"store {self.path}: cannot create the store directory: "
-                             f"{exc.filename or self.path} exists and is not a directory") from None
+        except (FileExistsError, NotADirectoryError):
+            blocker = next((p for p in [self.path, *self.path.parents] if p.exists() and not p.is_dir()), self.path)
+            raise StoreError(f"store {self.path}: cannot create the store directory: {blocker} is a file, "
+                             "not a directory") from None
         except OSError as exc:
             raise StoreError(f"store {self.path}: cannot create the store: {exc.strerror or exc}"
                              f"{f' ({exc.filename})' if exc.filename else ''}") from None

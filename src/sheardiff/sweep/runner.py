@@ -321,10 +321,20 @@ def run_sweep(points, store, *, scheduler: str | None = None, workers: int | Non
                 else:
                     batch = pending.next_batch(block=True)
                 for fut in batch:
+                    outcome = None
+                    if fut.status == "finished":
+                        try:
+                            outcome = fut.result()
+                        except Exception:  # its result was lost with its worker meanwhile
+                            outcome = None
+                    if outcome is None and fut.status in ("pending", "lost"):
+                        # finished on a worker that died before the result was fetched: the
+                        # scheduler computes it again; wait for it once more
+                        pending.add(fut)
+                        continue
                     key, inputs = meta.pop(fut.key)
-                    # the task itself died (unpicklable result, KilledWorker after repeated deaths, ...)
-                    outcome = fut.result() if fut.status == "finished" else \
-                        {"status": STATUS_FAILED, "error": _task_error(fut)}
+                    if outcome is None:  # the task itself died (unpicklable result, KilledWorker, ...)
+                        outcome = {"status": STATUS_FAILED, "error": _task_error(fut)}
                     fut.release()
                     store_outcome(key, inputs, outcome)
                     bar.update(1)
