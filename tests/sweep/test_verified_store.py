@@ -191,3 +191,22 @@ def test_store_verify_quarantine_moves_bad_files_and_exit_codes(tmp_path):
         res = runner.invoke(main, ["store", "verify", str(bad)])
         assert res.exit_code == 2, (bad, res.output)
         assert len(res.stderr.strip().splitlines()) == 1 and "store" in res.stderr
+
+
+def test_sweep_cli_reports_a_quarantined_run_in_one_warning_line_and_reruns_it(tmp_path):
+    import cloudpickle
+
+    cloudpickle.register_pickle_by_value(synth)
+    runner = CliRunner()
+    args = ["sweep", "--St", "3.5", "--phi", "0.05,0.10", "--L", "10", "--collisions-per-particle", "10",
+            "--store", str(tmp_path), "--workers", "1", "--no-progress",
+            "--run-fn", "sheardiff_synthetic_runs:synthetic_run"]
+    assert runner.invoke(main, args).exit_code == 0
+    st = Store(tmp_path)
+    key = sorted(st.complete_keys())[0]
+    st.run_path(key).write_bytes(b"garbage")
+    res = runner.invoke(main, args)
+    assert res.exit_code == 0, res.output
+    warned = [ln for ln in res.stderr.splitlines() if ln.startswith("warning:")]
+    assert len(warned) == 1 and key in warned[0] and "quarantine/" in warned[0]
+    assert json.loads(res.stdout)["submitted"] == 1

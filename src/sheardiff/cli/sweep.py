@@ -1,8 +1,10 @@
 """``sheardiff sweep``: every (St, phi, seed) point as a Dask task, into a results store."""
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
+import warnings
 
 import click
 
@@ -20,6 +22,25 @@ def load_run_fn(spec: str | None):
         return getattr(importlib.import_module(module), name)
     except (ImportError, AttributeError) as exc:
         raise ParameterError(f"--run-fn {spec!r}: {exc}") from None
+
+
+@contextlib.contextmanager
+def _one_line_store_warnings():
+    """Store warnings (a corrupt run file moved to quarantine/) print as one ``warning: ...``
+    line on stderr instead of file, line and source; other warnings as usual."""
+    from sheardiff.store import CorruptRunWarning
+
+    with warnings.catch_warnings():
+        default = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, CorruptRunWarning):
+                click.echo(f"warning: {message}", err=True)
+            else:
+                default(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
 
 
 def sweep_options(f):
@@ -76,9 +97,10 @@ def command(St, phi, seeds, first_seed, e, L, collisions_per_particle, max_time,
         raise ParameterError(f"--connect-timeout must be > 0 seconds; got {connect_timeout}")
     if not claim_timeout > 0:
         raise ParameterError(f"--claim-timeout must be > 0 seconds; got {claim_timeout}")
-    report = run_sweep(points, store_path, scheduler=scheduler, workers=workers, run_fn=load_run_fn(run_fn),
-                       progress=progress, wait=wait, claim_timeout_s=claim_timeout,
-                       connect_timeout_s=connect_timeout)
+    with _one_line_store_warnings():
+        report = run_sweep(points, store_path, scheduler=scheduler, workers=workers, run_fn=load_run_fn(run_fn),
+                           progress=progress, wait=wait, claim_timeout_s=claim_timeout,
+                           connect_timeout_s=connect_timeout)
     click.echo(json.dumps({"store": str(store_path)} | report.summary()))
     for key, err in report.failures.items():
         click.echo(f"failed {key}: {err.strip().splitlines()[-1] if err.strip() else err}", err=True)
