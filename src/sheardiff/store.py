@@ -307,7 +307,7 @@ class Problem:
     kind : ``"corrupt run"``, ``"bad failure record"`` or ``"orphan checksum"``. [-]
     file : the file, relative to the store. [-]
     reason : what is wrong. [-]
-    action : what was done (``"quarantined to quarantine/..."``, ``"left in place"``). [-]
+    action : what was done (``"moved to quarantine/..."``, ``"deleted"``, ``"left in place"``). [-]
     """
 
     kind: str

@@ -86,16 +86,16 @@ def test_a_claim_of_a_dead_process_on_this_host_is_taken_over_at_once(tmp_path):
 
 def test_the_heartbeat_thread_keeps_a_claim_alive_past_the_timeout(tmp_path):
     st = Store(tmp_path).create()
-    other = Claims(st, sweep_id="other", timeout_s=0.6)
-    with Claims(st, sweep_id="a", timeout_s=0.6, heartbeat_s=0.1) as a:
+    other = Claims(st, sweep_id="other", timeout_s=1.5)
+    with Claims(st, sweep_id="a", timeout_s=1.5, heartbeat_s=0.1) as a:
         assert a.try_claim(KEY)
-        time.sleep(1.5)
+        time.sleep(2.5)
         assert other.inspect(KEY)[0] == "live" and not other.try_claim(KEY)
     assert not st.claim_path(KEY).exists()  # leaving the context releases every claim
-    with Claims(st, sweep_id="c", timeout_s=0.6, heartbeat_s=100.0) as c:  # no heartbeat in time
+    with Claims(st, sweep_id="c", timeout_s=1.5, heartbeat_s=100.0) as c:  # no heartbeat in time
         assert c.try_claim(KEY)
-        time.sleep(1.0)
-        assert other.inspect(KEY)[0] == "expired"
+        time.sleep(2.0)
+        assert other.inspect(KEY)[0] == "expired" and other.try_claim(KEY)
 
 
 def test_two_simultaneous_sweeps_over_the_same_points_compute_each_point_once(tmp_path, thread_client,
