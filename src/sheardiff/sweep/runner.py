@@ -28,7 +28,6 @@ import inspect
 import logging
 import os
 import time
-import uuid
 from dataclasses import dataclass, field
 
 from sheardiff.errors import SchedulerError
