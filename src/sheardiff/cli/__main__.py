@@ -1,4 +1,5 @@
-"""``python -m sheardiff.cli ...`` = the ``sheardiff`` command."""
+"""``python -m sheardiff.cli``: the same as the ``sheardiff`` command."""
 from sheardiff.cli import main
 
-main(prog_name="sheardiff")
+if __name__ == "__main__":
+    main(prog_name="sheardiff")
