@@ -184,3 +184,17 @@ def test_kill_9_mid_sweep_keeps_completed_runs_and_resume_finishes(tmp_path, thr
     rep = run_sweep(pts, store_dir, client=thread_client, run_fn=synth.synthetic_run, progress=False)
     assert rep.n_skipped == n_done and rep.n_submitted == 6 - n_done
     assert len(store_mod.open(store_dir)) == 6
+
+
+def test_default_sweep_runs_checkpoint_inside_the_store_and_clean_up(tmp_path):
+    """The default task body checkpoints into <store>/checkpoints/ and removes the file when done."""
+    from distributed import Client, LocalCluster
+
+    from sheardiff.sweep import run_sweep
+
+    point = {"St": 5.0, "phi": 0.15, "L": 8.0, "collisions_per_particle": 5.0, "dt_rule": "paper"}
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False) as cluster, Client(cluster) as client:
+        report = run_sweep([point], tmp_path / "store", client=client, progress=False)
+    assert report.n_complete == 1 and report.n_failed == 0
+    ckpt_dir = tmp_path / "store" / "checkpoints"
+    assert ckpt_dir.is_dir() and list(ckpt_dir.iterdir()) == []

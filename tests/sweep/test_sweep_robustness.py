@@ -67,7 +67,9 @@ def test_predicted_cost_grows_with_particles_and_collisions_and_respects_max_tim
     assert predicted_cost(dict(base, collisions_per_particle=6000.0)) > 9 * predicted_cost(
         dict(base, collisions_per_particle=600.0)) > 9 * c
     assert predicted_cost(dict(base, max_time=1.0)) < c
-    assert predicted_cost(dict(base, dt_factor=100.0)) == pytest.approx(2 * c)
+    # the step count enters through the run's dt: the paper rule's dt_factor 100 halves dt
+    paper = predicted_cost(dict(base, dt_rule="paper"))
+    assert predicted_cost(dict(base, dt_rule="paper", dt_factor=100.0)) > 1.5 * paper > 1.5 * c
 
 
 def test_order_by_cost_is_decreasing_and_stable_for_ties():

@@ -11,14 +11,13 @@ that started last. The model follows the run loop of ``sheardiff.simulate``:
   :data:`DIFFUSIVE_TAU_P` ``tau_p`` for a diffusive MSD window, but no more than
   ``max_collisions_factor collisions_per_particle tau_c``;
 - simulated time ``t_run`` = transient + averaging, capped by ``max_time``;
-- the engine is time-stepped, ``dt = min(tau_p, tau_c) / dt_factor``, and every step costs
-  ~ N (cell lists, drift, the few collisions of the step), so
+- the engine is time-stepped (the run's ``dt``, from its rule) with exact collisions inside a
+  step: a step costs ~ N (kicks, predictions, final flight) and every collision
+  :data:`COLLISION_WEIGHT` particle-steps, so
 
-  ``cost = N t_run / dt``  [particle-steps]
+  ``cost = N t_run (1/dt + COLLISION_WEIGHT / (2 tau_c))``  [particle-steps]
 
-The number of collisions simulated, ``N t_run / (2 tau_c)``, is at most ``dt_factor / 2``
-times smaller and ordered alike wherever ``tau_c < tau_p``. Only the order of the costs
-matters; the absolute value is a rough estimate.
+Only the order of the costs matters; the absolute value is a rough estimate.
 """
 from __future__ import annotations
 
@@ -26,8 +25,13 @@ import dataclasses
 import functools
 import math
 
+from sheardiff.spec import RunControl
+
 #: Defaults of the ``sheardiff.simulate`` options the model uses (a point may override them).
-SIMULATE_DEFAULTS = {"transient_collisions": 20.0, "transient_tau_p": 3.0, "max_collisions_factor": 20.0}
+SIMULATE_DEFAULTS = {k: getattr(RunControl(), k) for k in ("transient_collisions", "transient_tau_p",
+                                                             "max_collisions_factor")}
+#: Cost of one collision in particle-steps (a collision ~ 1 us, a particle-step ~ 30 ns). [-]
+COLLISION_WEIGHT = 30.0
 #: Relaxation times of averaging needed for a diffusive MSD window. [-]
 DIFFUSIVE_TAU_P = 20.0
 
@@ -66,8 +70,7 @@ def predicted_cost(inputs: dict) -> float:
     t_run = transient + averaging
     if p.max_time is not None:
         t_run = min(t_run, float(p.max_time))
-    dt = min(tau_p, tau_c) / float(p.dt_factor)
-    cost = p.N * t_run / dt
+    cost = p.N * t_run * (1.0 / float(p.dt) + COLLISION_WEIGHT / (2.0 * tau_c))
     return cost if not math.isnan(cost) else math.inf
 
 

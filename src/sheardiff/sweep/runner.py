@@ -39,6 +39,8 @@ from .cost import order_by_cost
 #: Seconds to wait for a Dask scheduler to answer before giving up. [s]
 DEFAULT_CONNECT_TIMEOUT_S = 5.0
 
+#: Folder of a store that holds the checkpoints of runs in flight.
+CHECKPOINT_DIR = "checkpoints"
 #: Environment of LocalCluster worker processes: one compute thread per process.
 WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
               "MKL_NUM_THREADS": "1", "MPLBACKEND": "Agg"}
@@ -198,7 +200,7 @@ def _task_error(fut) -> str:
 def run_sweep(points, store, *, scheduler: str | None = None, workers: int | None = None, client=None,
               run_fn=None, progress: bool = True, wait: bool = True,
               claim_timeout_s: float = DEFAULT_CLAIM_TIMEOUT_S, poll_s: float = 1.0,
-              connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S) -> SweepReport:
+              connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S, checkpoints: bool = True) -> SweepReport:
     """Run every point not yet complete in ``store``, longest first; store each result as it arrives.
 
     Parameters
@@ -216,6 +218,9 @@ def run_sweep(points, store, *, scheduler: str | None = None, workers: int | Non
     claim_timeout_s : heartbeat age after which another sweep's claim expires. [s]
     poll_s : how often points claimed elsewhere are looked at while waiting. [s]
     connect_timeout_s : how long to try reaching ``scheduler``. [s]
+    checkpoints : with the default task body, every run checkpoints itself into
+        ``<store>/checkpoints/<key>.ckpt`` (every 5 wall minutes and at the end of its transient),
+        so a sweep killed mid-run resumes the run where it was; the file goes once the run is done. [-]
 
     Raises :class:`sheardiff.errors.StoreError` if the store cannot be created or written and
     :class:`sheardiff.errors.SchedulerError` if the scheduler cannot be reached, both before
@@ -256,7 +261,12 @@ def run_sweep(points, store, *, scheduler: str | None = None, workers: int | Non
                 claims.release(key)
                 finished_elsewhere(key)
                 return True
-            fut = cl.submit(execute_point, inputs, run_fn, key=f"sheardiff-{key}-{token}", pure=False,
+            task_inputs = inputs
+            if checkpoints and run_fn is None:
+                ckpt_dir = store.path / CHECKPOINT_DIR
+                ckpt_dir.mkdir(exist_ok=True)
+                task_inputs = dict(inputs, checkpoint=str(ckpt_dir / f"{key}.ckpt"))
+            fut = cl.submit(execute_point, task_inputs, run_fn, key=f"sheardiff-{key}-{token}", pure=False,
                             retries=0, priority=priority)
             meta[fut.key] = (key, inputs)
             pending.add(fut)
