@@ -9,6 +9,7 @@ import warnings
 import click
 
 from sheardiff.params import ParameterError
+from sheardiff.settings import DEFAULT_DT_RULE, DT_RULES, PAPER
 
 
 def load_run_fn(spec: str | None):
@@ -44,7 +45,10 @@ def _one_line_store_warnings():
 
 
 def sweep_options(f):
-    """Options shared by ``sweep`` and ``reproduce`` (store, scheduler, workers)."""
+    """Options shared by ``sweep`` and ``reproduce`` (store, scheduler, workers, time-step rule)."""
+    f = click.option("--dt-rule", "dt_rule", type=click.Choice(DT_RULES), default=DEFAULT_DT_RULE, show_default=True,
+                     help="Time-step rule: 'accuracy' = tau_p/20 (collisions are exact inside a step), "
+                          "'paper' = min(tau_p, tau_c)/50 (section II).")(f)
     f = click.option("--workers", type=int, default=None,
                      help="LocalCluster worker processes (1 thread each); default: all cores.")(f)
     f = click.option("--scheduler", default=None, metavar="ADDRESS",
@@ -63,8 +67,8 @@ def sweep_options(f):
 @click.option("--seeds", type=int, default=1, show_default=True, help="Seeds per (St, phi) point.")
 @click.option("--first-seed", type=int, default=0, show_default=True, help="First seed.")
 @click.option("--e", "e", type=float, default=1.0, show_default=True, help="Restitution coefficient.")
-@click.option("--L", "L", type=float, default=48.0, show_default=True, help="Box side [a].")
-@click.option("--collisions-per-particle", type=float, default=600.0, show_default=True,
+@click.option("--L", "L", type=float, default=PAPER.L, show_default=True, help="Box side [a].")
+@click.option("--collisions-per-particle", type=float, default=PAPER.collisions_per_particle, show_default=True,
               help="Collisions per particle during averaging.")
 @click.option("--max-time", type=float, default=None, help="Cap on simulated time per run [1/gamma].")
 @sweep_options
@@ -78,7 +82,7 @@ def sweep_options(f):
 @click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar over runs.")
 @click.option("--run-fn", default=None, hidden=True, help="Alternative task body 'module:function'.")
 def command(St, phi, seeds, first_seed, e, L, collisions_per_particle, max_time, store_path, scheduler, workers,
-            connect_timeout, wait, claim_timeout, progress, run_fn):
+            dt_rule, connect_timeout, wait, claim_timeout, progress, run_fn):
     """Run every (St, phi, seed) point on Dask into a results store.
 
     Points already complete in the store are skipped; failed, missing or quarantined ones
@@ -92,7 +96,8 @@ def command(St, phi, seeds, first_seed, e, L, collisions_per_particle, max_time,
     from sheardiff.sweep import grid_points, parse_values, run_sweep
 
     points = grid_points(parse_values(St, "--St"), parse_values(phi, "--phi"), seeds=seeds, first_seed=first_seed,
-                         e=e, L=L, collisions_per_particle=collisions_per_particle, max_time=max_time)
+                         e=e, L=L, collisions_per_particle=collisions_per_particle, max_time=max_time,
+                         dt_rule=dt_rule)
     if not connect_timeout > 0:
         raise ParameterError(f"--connect-timeout must be > 0 seconds; got {connect_timeout}")
     if not claim_timeout > 0:
