@@ -6,7 +6,10 @@ and a :class:`~sheardiff.simulation.Simulation` runs it (see ``Simulation.run`` 
 order). With ``checkpoint=FILE`` the run saves itself to FILE every ``checkpoint_every`` wall
 seconds and at the end of the transient; the same call after the process was killed resumes
 from FILE and returns the same summary as an uninterrupted run (``resumed_from_time`` says where
-it resumed); the file is removed once the run has completed.
+it resumed); the file is removed once the run has completed. With ``trajectory=FILE.gsd`` the
+frames of the averaging window (``trajectory_transient=True``: the transient too) are written
+every ``trajectory_every`` of simulated time to a GSD file (:mod:`sheardiff.trajectory`); a
+resumed run keeps the frames written up to its checkpoint and continues the same file.
 """
 from __future__ import annotations
 
@@ -20,6 +23,7 @@ __all__ = ["simulate"]
 
 
 def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float = CHECKPOINT_EVERY_S,
+             trajectory=None, trajectory_every: float = 1.0, trajectory_transient: bool = False,
              **inputs) -> Result:
     """Run one discrete particle simulation and return its :class:`~sheardiff.result.Result`.
 
@@ -49,14 +53,25 @@ def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float
     progress : tqdm progress bar on stderr.
     checkpoint : checkpoint file (module docstring); ``None`` = none. [path]
     checkpoint_every : wall time between checkpoints. [s]
+    trajectory : GSD file for the run's frames (:mod:`sheardiff.trajectory`); ``None`` = none. [path]
+    trajectory_every : simulated time between two frames, > 0 (rounded to whole sample
+        intervals). [1/gamma]
+    trajectory_transient : also write the transient's frames (default: the averaging window
+        only). [-]
     """
     spec = RunSpec.from_inputs(inputs)
+    writer = None
+    if trajectory is not None:
+        from .trajectory import Trajectory
+
+        writer = Trajectory(trajectory, every=trajectory_every, transient=trajectory_transient)
     sim = None
     if checkpoint is not None and os.path.exists(checkpoint):
         sim = Simulation.load(checkpoint, spec)
     if sim is None:
         sim = Simulation(spec)
-    result = sim.run(progress=progress, checkpoint=checkpoint, checkpoint_every=checkpoint_every)
+    result = sim.run(progress=progress, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                     trajectory=writer)
     if checkpoint is not None and os.path.exists(checkpoint):
         os.remove(checkpoint)
     return result

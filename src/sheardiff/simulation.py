@@ -113,6 +113,7 @@ class Simulation:
         self.resumed_from_time = None
         self.wall_before = 0.0  # wall seconds spent before the last resume
         self.warnings: list[str] = []
+        self.trajectory = None  # a sheardiff.trajectory.Trajectory (does not change the result)
 
     @property
     def params(self):
@@ -153,7 +154,38 @@ class Simulation:
     def _frame(self):
         st = self.state
         return Frame(time=float(st.time), C=st.peculiar_velocity(), disp=st.disp, n_collisions=int(st.n_collisions),
-                     virial=np.asarray(st.virial), energy_loss=float(st.energy_loss))
+                     virial=np.asarray(st.virial), energy_loss=float(st.energy_loss), x=st.x,
+                     shear_rate=float(self.params.shear_rate))
+
+    def _traj(self):
+        return getattr(self, "trajectory", None)  # (checkpoints of older versions lack it)
+
+    def _attach_trajectory(self, trajectory) -> None:
+        """Use ``trajectory`` for this run; after a resume, continue the checkpoint's own writer
+        (same file: frames up to the checkpoint kept) or begin the new one at the current phase."""
+        old = self._traj()
+        if trajectory is None:
+            self.trajectory = None
+            return
+        if old is not None and old.path == trajectory.path and old.n_frames > 0:
+            old.every, old.warn_bytes = trajectory.every, trajectory.warn_bytes
+            old.reopen()
+            self.trajectory = old
+            return
+        self.trajectory = trajectory
+        if self.phase == "transient" and trajectory.transient:
+            trajectory.begin(self.state, self.chunk * self.params.dt, "transient")
+        elif self.phase == "averaging":
+            trajectory.begin(self.state, self.ctx.sample_interval, "averaging", self._expected_window())
+
+    def _expected_window(self) -> float:
+        """Expected length of the averaging window (for the trajectory size warning). [1/gamma]"""
+        p = self.params
+        tau_c = self.ctx.tau_c
+        est = p.collisions_per_particle * tau_c if math.isfinite(tau_c) else math.inf
+        if p.max_time is not None:
+            est = min(est, float(p.max_time) - float(self.state.time))
+        return est
 
     # ------------------------------------------------------------------ phases
     def _setup(self):
@@ -171,6 +203,9 @@ class Simulation:
         self.last_coll = (self.state.n_collisions, self.state.time)
         self.steady = False
         self.phase = "transient"
+        traj = self._traj()
+        if traj is not None and traj.transient:
+            traj.begin(self.state, self.chunk * p.dt, "transient")
 
     def _transient_step(self, bar):
         """One chunk of the transient; returns True when the transient has ended."""
@@ -178,6 +213,8 @@ class Simulation:
         tau_p = float(p.tau_p)
         self._advance(self.chunk)
         st = self.state
+        if self._traj() is not None and self.trajectory.phase == "transient":
+            self.trajectory.step(st)
         self.t_rec.append(st.time)
         self.T_rec.append(self._temperature())
         self.nc_rec.append(st.n_collisions)
@@ -216,6 +253,8 @@ class Simulation:
         frame = self._frame()
         for s in self.samplers:
             s.start(frame, self.ctx)
+        if self._traj() is not None:
+            self.trajectory.begin(self.state, self.ctx.sample_interval, "averaging", self._expected_window())
         self.last_coll = (self.state.n_collisions, self.state.time)  # the window lasts >= freeze_time
         self.n_samples = 1
         self.phase = "averaging"
@@ -227,6 +266,8 @@ class Simulation:
         frame = self._frame()
         for s in self.samplers:
             s.sample(frame)
+        if self._traj() is not None:
+            self.trajectory.step(self.state)
         self.n_samples += 1
         cpp = self._coll_per_particle(self.state.n_collisions - self.ref_nc)
         if self.n_samples % 50 == 0:
@@ -246,7 +287,8 @@ class Simulation:
         return False
 
     # ------------------------------------------------------------------ run
-    def run(self, progress: bool = False, checkpoint=None, checkpoint_every: float = CHECKPOINT_EVERY_S) -> Result:
+    def run(self, progress: bool = False, checkpoint=None, checkpoint_every: float = CHECKPOINT_EVERY_S,
+            trajectory=None) -> Result:
         """Run to the end and return the :class:`~sheardiff.result.Result`.
 
         Loop order:
@@ -260,17 +302,23 @@ class Simulation:
            measured on the plateau, at least one step) advance, then every sampler samples; stop
            when every particle has had ``collisions_per_particle`` collisions on average and every
            sampler is ready (a diffusive MSD window), or at a cap;
+           a trajectory, if given, is fed the same samples (and, with ``transient=True``, the
+           transient's chunks) and writes a frame every ``stride`` of them;
         4. every sampler finishes; the Result is built from their declared outputs.
 
         progress : tqdm bar on stderr.
         checkpoint : file to save the whole run to, every ``checkpoint_every`` wall seconds and at
             the end of the transient (atomically); ``None`` = no checkpoints. [path]
         checkpoint_every : wall time between checkpoints. [s]
+        trajectory : a :class:`sheardiff.trajectory.Trajectory` fed at every sample (frames of the
+            averaging window, optionally the transient); never changes the result and never
+            enters a checkpoint's file handle (re-opened on resume). ``None`` = no trajectory.
         """
         wall0 = _time.perf_counter()
         last_save = wall0
         bar = _Progress(progress, self.params.collisions_per_particle)
         try:
+            self._attach_trajectory(trajectory)
             if self.phase == "init":
                 self._setup()
             while self.phase == "transient":
@@ -289,6 +337,8 @@ class Simulation:
             bar.set(desc="done", n=self._coll_per_particle(self.state.n_collisions - self.ref_nc))
         finally:
             bar.close()
+            if self._traj() is not None:
+                self.trajectory.close()
         return self._result(self.wall_before + _time.perf_counter() - wall0)
 
     def _result(self, wall_time_s: float) -> Result:
@@ -319,6 +369,8 @@ class Simulation:
         from .store import atomic_write_bytes
 
         wall = self.wall_before + (0.0 if wall0 is None else _time.perf_counter() - wall0)
+        if self._traj() is not None:
+            self.trajectory.flush()  # the frames the checkpoint counts are on disk
         payload = {"version": CHECKPOINT_VERSION, "inputs": self.spec.inputs(), "simulation": self,
                    "wall_time_s": wall, "time": float(self.state.time) if self.state is not None else 0.0}
         atomic_write_bytes(os.fspath(path), pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))

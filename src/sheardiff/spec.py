@@ -4,7 +4,8 @@ A run is reproducible from its :class:`RunSpec` (and the code version). :meth:`R
 accepts what a caller may write (``St`` or ``tau_p``, ints for floats, numpy scalars, a partial
 dict) and returns the one normalised spec: equal runs give equal :meth:`RunSpec.inputs` and hence
 equal store keys (``sheardiff.store.run_key``), from the CLI and from Python alike. Options that
-do not change the result (progress bars, checkpoint files and intervals) are not part of a spec.
+do not change the result (progress bars, checkpoint files and intervals, trajectory files and their
+frame intervals) are not part of a spec.
 """
 from __future__ import annotations
 
@@ -19,7 +20,8 @@ from .params import ParameterError, SimParams
 __all__ = ["RunControl", "RunSpec", "NON_RESULT_OPTIONS"]
 
 #: ``simulate`` options that never change a result (excluded from specs and keys).
-NON_RESULT_OPTIONS = ("progress", "checkpoint", "checkpoint_every")
+NON_RESULT_OPTIONS = ("progress", "checkpoint", "checkpoint_every", "trajectory", "trajectory_every",
+                      "trajectory_transient")
 
 
 def _check(ok: bool, message: str) -> None:

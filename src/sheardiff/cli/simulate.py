@@ -144,9 +144,15 @@ def format_summary(result) -> str:
                    "the same command after a kill resumes from FILE (removed once the run completes).")
 @click.option("--checkpoint-every", "checkpoint_every", default="300", show_default=True, metavar="SECONDS",
               help="Wall time between checkpoints.")
+@click.option("--trajectory", "trajectory", default=None, type=click.Path(dir_okay=False),
+              help="Write frames of the averaging window to FILE (GSD, HOOMD's schema; OVITO reads it).")
+@click.option("--trajectory-every", "trajectory_every", default="1", show_default=True, metavar="DT",
+              help="Simulated time between two trajectory frames [1/gamma] (rounded to whole sample intervals).")
+@click.option("--trajectory-transient", "trajectory_transient", is_flag=True,
+              help="Write the transient's frames too (default: the averaging window only).")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar, no table.")
 def command(St, tau_p, phi, e, L, shear_rate, T0, seed, collisions_per_particle, dt_rule, dt, dt_factor, max_time,
-            out, json_path, checkpoint, checkpoint_every, quiet):
+            out, json_path, checkpoint, checkpoint_every, trajectory, trajectory_every, trajectory_transient, quiet):
     """Run one discrete particle simulation and print its summary."""
     # numba >= 0.59 warns that JIT_FLAGS' nopython=True is redundant; keep stderr to one line
     warnings.filterwarnings("ignore", message="nopython is set for njit", category=RuntimeWarning)
@@ -176,8 +182,14 @@ def command(St, tau_p, phi, e, L, shear_rate, T0, seed, collisions_per_particle,
     out = _check_target(out, "--out")
     json_path = _check_target(json_path, "--json")
     checkpoint = _check_target(checkpoint, "--checkpoint")
+    trajectory = _check_target(trajectory, "--trajectory")
+    traj_every = _number(trajectory_every, "trajectory_every")
+    if not (traj_every > 0 and math.isfinite(traj_every)):
+        raise ParameterError(f"trajectory_every must be a finite number > 0 [1/gamma]; got {trajectory_every}")
     try:
-        result = api.simulate(progress=not quiet, checkpoint=checkpoint, checkpoint_every=every, **kwargs)
+        result = api.simulate(progress=not quiet, checkpoint=checkpoint, checkpoint_every=every,
+                              trajectory=trajectory, trajectory_every=traj_every,
+                              trajectory_transient=trajectory_transient, **kwargs)
     except SimulationError as exc:
         raise ParameterError(f"the simulation stopped: {exc}") from None
     if out is not None:

@@ -34,6 +34,7 @@ COORDS = {c.name: c for c in (
     Coord("component", "1", "velocity component (1 flow, 2 gradient, 3 vorticity)"),
     Coord("velocity_bin", "gamma a", "centre of a peculiar-velocity bin"),
     Coord("transient_time", "1/gamma", "time of the transient record"),
+    Coord("x2_bin", "a", "centre of a gradient-direction (x2) bin of the box [0, L)"),
 )}
 
 
@@ -65,6 +66,8 @@ class Frame:
     n_collisions : cumulative collisions. [-]
     virial : cumulative ``sum r_AB,i dp_A,j``, (3, 3). [m a^2 gamma]
     energy_loss : cumulative kinetic energy lost in collisions. [m (gamma a)^2]
+    x : positions wrapped into ``[0, L)^3``, (N, 3) (``None`` where a caller has none). [a]
+    shear_rate : gamma. [1/time]
     """
 
     time: float
@@ -73,6 +76,8 @@ class Frame:
     n_collisions: int
     virial: np.ndarray
     energy_loss: float
+    x: np.ndarray | None = None
+    shear_rate: float = 1.0
 
 
 class Sampler:
