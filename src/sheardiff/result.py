@@ -205,6 +205,7 @@ class Result:
         attrs["outputs_json"] = json.dumps(self.outputs)
         attrs["title"] = "sheardiff run: hard spheres with Stokes drag in simple shear"
         attrs["source"] = f"sheardiff {__version__}"
+        attrs["code_version"] = str(__version__)
         attrs["references"] = ("Shear-induced self-diffusion of inertial particles in a viscous fluid "
                                "(the paper reproduced by sheardiff)")
         attrs["Conventions"] = "CF-1.10"

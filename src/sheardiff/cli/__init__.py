@@ -18,6 +18,7 @@ _COMMANDS = {
     "sweep": "Run a parameter sweep on Dask into a results store.",
     "figures": "Draw the paper's eight figures (and report.md) from a results store.",
     "reproduce": "The whole study: sweep + figures + report (--quick or --full).",
+    "info": "Print the summary of a stored run (RUN.nc).",
 }
 
 

@@ -1,4 +1,4 @@
-"""The paper's Fig. 1-8 and report.md from a results store.
+"""The paper's Fig. 1-8, the homogeneity figure and report.md from a results store.
 
 One module per figure (``SETTINGS``, ``run(study) -> prepared``, ``plot(prepared, variant)
 -> Figure``); shared styling in :mod:`.style`; data preparation in :mod:`.data`.
@@ -28,16 +28,28 @@ def draw_all(study, out_dir) -> list[Path]:
     return paths
 
 
+def draw_homogeneity(study, out_dir) -> list[Path]:
+    """The homogeneity figure (profiles across x2 of every run, :mod:`.homogeneity`); returns
+    its paths (none when no run has profiles)."""
+    from . import homogeneity, style
+
+    prep = homogeneity.run(study)
+    if not prep["runs"]:
+        return []
+    return style.save(homogeneity.plot(prep, study.variant), out_dir, homogeneity.SETTINGS["name"])
+
+
 def make_all(store, out_dir, quick: bool = False, L=None, collisions_per_particle=None) -> dict:
-    """Load ``store``, draw Fig. 1-8 and write ``report.md`` into ``out_dir``."""
+    """Load ``store``, draw Fig. 1-8 and the homogeneity figure, write ``report.md`` into ``out_dir``."""
     from .data import load_study
     from .report import write_report
 
     study = load_study(store, L=L, collisions_per_particle=collisions_per_particle, force_quick=quick)
     out_dir = Path(out_dir)
     figures = draw_all(study, out_dir)
+    figures += draw_homogeneity(study, out_dir)
     report = write_report(study, out_dir / "report.md", figures)
     return {"figures": figures, "report": report, "study": study}
 
 
-__all__ = ["FIGURE_MODULES", "draw_all", "make_all", "figure_module"]
+__all__ = ["FIGURE_MODULES", "draw_all", "draw_homogeneity", "make_all", "figure_module"]

@@ -64,6 +64,28 @@ def tau_c_followed(points) -> dict:
     return out
 
 
+def homogeneity_section(runs) -> list[str]:
+    """Report lines on the profiles across x2: every run whose density or velocity profile left
+    the homogeneous state (``homogeneous = 0``, :class:`sheardiff.samplers.Profiles`) is named."""
+    lines = ["## Homogeneity of the runs (profiles across x2)", ""]
+    if "homogeneous" not in runs or runs.empty:
+        return lines + ["No run in this study has profiles (stored before the profiles sampler).", ""]
+    flag = runs["homogeneous"].astype(float)
+    bad = runs[flag == 0.0]
+    undecided = int(flag.isna().sum())
+    lines.append(f"{int((flag == 1.0).sum())} of {len(runs)} runs homogeneous (density and u1 - gamma x2 "
+                 "within 4 standard errors in every slab)"
+                 + (f"; {undecided} too short to decide" if undecided else "") + ".")
+    if not bad.empty:
+        lines += ["", "**Runs that left the homogeneous state** (their averages are not those of uniform "
+                  "shear; see homogeneity.png):", ""]
+        for _, r in bad.sort_values(["St", "phi"]).iterrows():
+            z = r.get("homogeneity_z", float("nan"))
+            lines.append(f"- **INHOMOGENEOUS** St = {_f(r.St)}, phi = {_f(r.phi, 3)}, seed {r.get('seed', '-')}: "
+                         f"largest deviation {_f(z, 3)} standard errors (`{r['key']}`)")
+    return lines + [""]
+
+
 def render(study, figures=()) -> str:
     from sheardiff import theory
 
@@ -136,6 +158,7 @@ def render(study, figures=()) -> str:
         lines += ["## St = 1 against Brady & Morris (Fig. 8)", "",
                   "D22/(gamma a^2 phi) simulated: " + ", ".join(
                       f"phi = {p:g}: {_f(v, 3)}" for p, v in zip(st1.phi, ratio)) + " (Brady & Morris: 0.006).", ""]
+    lines += homogeneity_section(study.runs)
     if figures:
         lines += ["## Figures", ""] + [f"- [{Path(p).name}]({Path(p).name})" for p in figures
                                         if str(p).endswith(".png")] + [""]

@@ -8,14 +8,15 @@ from .base import COORDS, Coord, Frame, Output, Sampler
 from .collisions import Collisions
 from .diffusion import Diffusion
 from .kinetic_stress import KineticStress
+from .profiles import Profiles
 from .velocity_pdf import VelocityPDF
 
 __all__ = ["Output", "Coord", "Frame", "Sampler", "COORDS", "KineticStress", "Collisions", "Diffusion",
-           "VelocityPDF", "default_samplers"]
+           "VelocityPDF", "Profiles", "default_samplers"]
 
 
 def default_samplers(control) -> list:
     """The samplers of a standard run for a :class:`sheardiff.spec.RunControl`."""
     return [KineticStress(), Collisions(),
             Diffusion(block_length=control.block_length, n_groups=control.n_groups, max_tracked=control.max_tracked),
-            VelocityPDF(control.velocity_bins)]
+            VelocityPDF(control.velocity_bins), Profiles()]

@@ -1,0 +1,62 @@
+"""The homogeneity figure and the report's homogeneity section: a run whose profiles left the
+homogeneous state is drawn in red and named in report.md; homogeneous runs are counted."""
+from __future__ import annotations
+
+import json
+
+import matplotlib.image as mpimg
+import numpy as np
+import pytest
+
+from sheardiff.figures import make_all
+from sheardiff.figures.data import load_study
+from sheardiff.figures.homogeneity import profiles
+from sheardiff.result import from_json, to_json
+from sheardiff.store import Store, run_key
+from sheardiff.sweep import simulate_point
+
+pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
+
+
+@pytest.fixture(scope="module")
+def store(tmp_path_factory):
+    """Two real tiny runs; the second one's profiles replaced by a density layer and flagged, the
+    first one's flag set to 1 (the figure and report react to the flags; the sampler's test of
+    the flag is tests/test_profiles.py)."""
+    path = tmp_path_factory.mktemp("hstore")
+    st = Store(path)
+    for seed, layered in ((0, False), (1, True)):
+        p = {"St": 3.5, "phi": 0.2, "L": 10.0, "collisions_per_particle": 20.0, "dt_rule": "paper", "seed": seed}
+        ds = simulate_point(**p).to_xarray()
+        summary = from_json(ds.attrs["summary_json"])
+        summary["homogeneous"], summary["homogeneity_z"] = 1.0, 2.0
+        if layered:
+            n = ds["density_profile"].values
+            ds["density_profile"].values[:] = n.mean() * np.where(np.arange(n.size) < n.size // 2, 1.4, 0.6)
+            summary["homogeneous"], summary["homogeneity_z"] = 0.0, 9.5
+        ds.attrs["summary_json"] = to_json(summary)
+        st.write_result(run_key(p), p, ds)
+    return path
+
+
+def test_the_flagged_run_is_red_and_named_in_the_report(store, tmp_path):
+    out = make_all(store, tmp_path)
+    png = tmp_path / "homogeneity.png"
+    assert png in out["figures"] and (tmp_path / "homogeneity.pdf").exists()
+    img = mpimg.imread(png)[..., :3]
+    red = (img[..., 0] > 0.75) & (img[..., 1] < 0.3) & (img[..., 2] < 0.3)
+    assert red.sum() > 50  # the flagged run's curve
+    report = (tmp_path / "report.md").read_text()
+    assert "## Homogeneity of the runs" in report
+    assert "1 of 2 runs homogeneous" in report
+    section = report.split("## Homogeneity of the runs")[1]
+    assert "INHOMOGENEOUS" in section and "seed 1" in section and "seed 0" not in section
+
+
+def test_profiles_for_the_figure_are_normalised(store):
+    prep = profiles(load_study(store))
+    assert prep["skipped"] == 0 and len(prep["runs"]) == 2
+    good = next(r for r in prep["runs"] if r["homogeneous"] == 1.0)
+    assert np.mean(good["n"]) == pytest.approx(1.0, rel=1e-9)
+    assert np.all((good["x"] > 0) & (good["x"] < 1))
+    assert json.dumps([r["key"] for r in prep["runs"]])
