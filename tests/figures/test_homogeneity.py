@@ -60,3 +60,21 @@ def test_profiles_for_the_figure_are_normalised(store):
     assert np.mean(good["n"]) == pytest.approx(1.0, rel=1e-9)
     assert np.all((good["x"] > 0) & (good["x"] < 1))
     assert json.dumps([r["key"] for r in prep["runs"]])
+
+
+def test_snapshot_of_a_gsd_frame_is_a_non_trivial_picture(tmp_path):
+    gsd_hoomd = pytest.importorskip("gsd.hoomd", reason="gsd is not importable (pip install gsd)")
+    import sheardiff
+    from sheardiff.figures.snapshot import draw_snapshot, frame_arrays
+
+    traj = tmp_path / "s.gsd"
+    sheardiff.simulate(St=3.5, phi=0.2, L=12, collisions_per_particle=10, dt_rule="paper", trajectory=traj,
+                       trajectory_every=1.0)
+    with gsd_hoomd.open(traj, "r") as f:
+        snap = frame_arrays(f[len(f) - 1])
+    assert np.all((snap["x"] >= 0) & (snap["x"] < snap["L"] + 1e-5))
+    assert 0 <= snap["delta"] < snap["L"]
+    fig = draw_snapshot(snap["x"], snap["C"], snap["L"], snap["delta"], time=snap["time"])
+    fig.savefig(tmp_path / "snap.png", dpi=60)
+    img = mpimg.imread(tmp_path / "snap.png")[..., :3]
+    assert img.std() > 0.05 and len({tuple(c) for c in np.round(img.reshape(-1, 3)[::50], 1)}) > 10
