@@ -256,3 +256,16 @@ def test_cli_writes_the_trajectory_and_rejects_a_bad_interval(tmp_path):
         assert len(f) > 2
     r = CliRunner().invoke(main, args + ["--trajectory", str(path), "--trajectory-every", "0"])
     assert r.exit_code == 2 and "trajectory_every" in r.output and len(r.output.strip().splitlines()) == 1
+
+
+def test_x1_image_flags_follow_the_lab_frame_motion(traj_run):
+    """Unwrapped x1 moves with the (continuous) lab velocity v1 + iy gamma L between frames: a
+    wrong image flag would be a jump of L or of the offset."""
+    _, frames, _ = traj_run
+    X = _unwrapped(frames)
+    t = _times(frames)
+    L = frames[0].configuration.box[0]
+    v1 = np.array([fr.particles.velocity[:, 0] + fr.particles.image[:, 1] * 1.0 * L for fr in frames], float)
+    step = np.diff(X[:, :, 0], axis=0) - 0.5 * (v1[1:] + v1[:-1]) * np.diff(t)[:, None]
+    assert np.abs(step).max() < 0.25 * L
+    assert np.abs(np.median(step)) < 0.05

@@ -164,8 +164,10 @@ def test_figures_cli_writes_sixteen_files_and_report(tiny_store, tmp_path):
     res = CliRunner().invoke(main, ["figures", "--store", str(tiny_store), "--out", str(tmp_path / "f")])
     assert res.exit_code == 0, res.output
     out = json.loads(res.output.strip().splitlines()[-1])
-    assert out["figures"] == 16 and out["points"] == len(TINY_ST) * len(TINY_PHI)
+    n_homogeneity = 2 if HAVE_ENGINE else 0  # homogeneity.png/.pdf from the runs' profiles (real runs)
+    assert out["figures"] == 16 + n_homogeneity and out["points"] == len(TINY_ST) * len(TINY_PHI)
     assert len(list((tmp_path / "f").glob("fig*.png"))) == 8 and len(list((tmp_path / "f").glob("fig*.pdf"))) == 8
+    assert (tmp_path / "f" / "homogeneity.png").exists() == bool(n_homogeneity)
     assert (tmp_path / "f" / "report.md").read_text().startswith("# sheardiff")
 
 
