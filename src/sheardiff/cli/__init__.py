@@ -21,6 +21,7 @@ _COMMANDS = {
     "figures": "Draw the paper's eight figures (and report.md) from a results store.",
     "reproduce": "The whole study: sweep + figures + report (--quick or --full).",
     "store": "Inspect a results store: `store verify` checks every run file.",
+    "info": "Print the summary of a stored run (RUN.nc).",
 }
 
 
