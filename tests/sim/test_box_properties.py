@@ -109,7 +109,6 @@ def test_wrap_keeps_peculiar_velocity_and_moves_the_particle_to_an_image(L, stra
                                                                           v_other):
     delta = le_offset(strain, L)
     x = (x * L)[None, :]
-    assume(not _lands_on_upper_face(x[0, 1], L))  # known defect, see the xfail test below
     v = v[None, :].copy()
     v[0, 0] += gamma * x[0, 1]  # the particle moves with the fluid plus a fluctuation
     xw, vw = x.copy(), v.copy()
@@ -148,8 +147,6 @@ def _lands_on_upper_face(x2, L):
     return x2 >= L
 
 
-@pytest.mark.xfail(strict=True, reason="wrap_particle: x2 a hair below 0 rounds to x2 + L = L and is then "
-                   "set to 0 without undoing the x1 offset and the v1 += gamma L shift of the crossing")
 def test_wrap_of_a_particle_a_roundoff_below_the_lower_face_keeps_its_peculiar_velocity():
     L, gamma, delta = 12.0, 1.0, 5.0
     x = np.array([[3.0, -1e-17, 2.0]])  # x2 + L == L in floating point

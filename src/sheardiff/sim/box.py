@@ -70,6 +70,9 @@ def wrap_particle(x, v, i, delta, L, gamma):
         x[i, 0] -= delta
         v[i, 0] -= gamma * L
     while x[i, 1] < 0.0:
+        if x[i, 1] + L >= L:  # within an ulp below 0: put it on the face x2 = 0 of its own image
+            x[i, 1] = 0.0
+            break
         x[i, 1] += L
         x[i, 0] += delta
         v[i, 0] += gamma * L
@@ -78,8 +81,6 @@ def wrap_particle(x, v, i, delta, L, gamma):
             x[i, d] -= math.floor(x[i, d] / L) * L
             if x[i, d] >= L:  # roundoff of a value just below 0
                 x[i, d] -= L
-    if x[i, 1] >= L:
-        x[i, 1] = 0.0
 
 
 @njit(**JIT_FLAGS)
