@@ -1,18 +1,16 @@
 """State: the one object that flows through the engine (docs/architecture.md, "State").
 
 Public fields (contract): ``x, v, disp, time, step, n_collisions, virial, energy_loss,
-max_overlap, dt`` and :meth:`State.peculiar_velocity`. The remaining fields are the engine's
-book-keeping (pair list, rebuild reference) and are not part of the contract.
+max_overlap, dt, n_rebuilds`` and :meth:`State.peculiar_velocity`; ``x, v, disp`` are always in
+the original particle order. The remaining fields are the engine's book-keeping (neighbour
+lists in the kernel's spatially sorted order and its permutation) and are not part of the
+contract.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-
-
-def _i8(n=0):
-    return np.zeros(n, dtype=np.int64)
 
 
 @dataclass
@@ -49,16 +47,15 @@ class State:
     L: float
     # --- engine book-keeping (not part of the contract) ---
     n_rebuilds: int = 0
+    n_shell: int = 0
     n_subdrifts: int = 0
-    t_build: float = 0.0
-    pair_i: np.ndarray = field(default_factory=_i8, repr=False)
-    pair_j: np.ndarray = field(default_factory=_i8, repr=False)
-    nbr_start: np.ndarray = field(default_factory=_i8, repr=False)
-    nbr: np.ndarray = field(default_factory=_i8, repr=False)
-    pref: np.ndarray = field(default=None, repr=False)
-    q: np.ndarray = field(default=None, repr=False)
-    count: np.ndarray = field(default=None, repr=False)
-    list_valid: bool = False
+    n_overflows: int = 0
+    #: neighbour lists in the kernel's order (``sheardiff.sim.nlist.NeighbourList``) or None
+    nlist: tuple = field(default=None, repr=False)
+    #: the geometry ``nlist`` was built for (``sheardiff.sim.nlist.ShellGeometry``) or None
+    list_geometry: tuple = field(default=None, repr=False)
+    #: original particle index of each kernel row, (N,), or None (identity)
+    perm: np.ndarray = field(default=None, repr=False)
 
     @property
     def N(self) -> int:
@@ -75,5 +72,9 @@ class State:
         """Deep copy (arrays copied)."""
         kw = {}
         for name, val in self.__dict__.items():
-            kw[name] = val.copy() if isinstance(val, np.ndarray) else val
+            if isinstance(val, np.ndarray):
+                val = val.copy()
+            elif isinstance(val, tuple) and hasattr(val, "_fields"):  # a record of arrays
+                val = type(val)(*(a.copy() if isinstance(a, np.ndarray) else a for a in val))
+            kw[name] = val
         return replace(self, **kw)

@@ -92,22 +92,65 @@ def test_engine_finds_the_brute_force_collisions(St, e, seed):
     assert n_events > 20  # the comparison saw real collisions
 
 
-def test_long_steps_are_cut_into_exact_sub_drifts_that_match_brute_force():
-    """dt far too long for the skin: the engine cuts the drift (and rebuilds the list) without
-    changing the physics, which the brute force does in one go."""
-    p = SimParams(phi=0.2, St=3.0, e=0.9, L=9.0, T0=3.0, seed=5, skin=1.0)
-    s = engine.init(p)
-    s.dt = 0.25
+def _compare_steps(p, s, n_steps, atol=1e-10):
+    """Advance one step at a time and compare each with the brute-force reference step."""
     n_events = 0
-    for _ in range(6):
-        log = {"capacity": 10000}
+    for _ in range(n_steps):
+        log = {"capacity": 100000}
         s_new = engine.advance(s, p, 1, event_log=log)
         xr, vr, ev = _reference_step(s.x, s.v, s.time, s.dt, p.L, p.shear_rate, p.tau_p, p.e)
-        got = sorted((min(i, j), max(i, j)) for i, j in log["pairs"])
-        assert got == sorted((min(i, j), max(i, j)) for _, i, j in ev)
-        np.testing.assert_allclose(np.sort(log["t"]), np.sort([t for t, _, _ in ev]), atol=1e-10)
+        assert len(ev) == len(log["t"]) == s_new.n_collisions - s.n_collisions
+        got = sorted((round(t, 9), min(i, j), max(i, j)) for t, (i, j) in zip(log["t"], log["pairs"]))
+        ref = sorted((round(t, 9), min(i, j), max(i, j)) for t, i, j in ev)
+        assert [g[1:] for g in got] == [r[1:] for r in ref]
+        np.testing.assert_allclose([g[0] for g in got], [r[0] for r in ref], atol=atol)
         np.testing.assert_allclose(s_new.x, xr, atol=1e-9)
         np.testing.assert_allclose(s_new.v, vr, atol=1e-9)
         n_events += len(ev)
         s = s_new
-    assert s.n_subdrifts > 0 and n_events > 20
+    return s, n_events
+
+
+def test_long_steps_are_cut_at_the_strain_horizon_into_exact_sub_drifts_that_match_brute_force():
+    """dt longer than the strain horizon of the frozen frame: the engine cuts the drift (global
+    rebuild) without changing the physics, which the brute force does in one go."""
+    p = SimParams(phi=0.2, St=3.0, e=0.9, L=9.0, T0=3.0, seed=5, skin=1.0)
+    s = engine.init(p)
+    s.dt = 0.9
+    s0 = s
+    s, n_events = _compare_steps(p, s, 4)
+    assert s.n_subdrifts - s0.n_subdrifts >= 4 and s.n_shell - s0.n_shell > 20 and n_events > 20
+
+
+@pytest.mark.parametrize("St,e,seed,dt", [(math.inf, 1.0, 3, 0.5), (10.0, 0.9, 4, 1.2)])
+def test_steps_with_many_collisions_per_particle_match_brute_force(St, e, seed, dt):
+    """More than 5 collisions per particle within one step (dt long against the mean free time),
+    with shell events and strain-horizon cuts inside the steps: every collision time and pair
+    still agrees with the O(N^2) reference to 1e-10."""
+    p = SimParams(phi=0.25, St=St, e=e, L=9.0, T0=6.0, seed=seed, skin=1.0)
+    s = engine.init(p)
+    s.dt = dt
+    s0 = s
+    s, n_events = _compare_steps(p, s, 3)
+    assert 2.0 * n_events / (p.N * 3) > 5.0
+    assert s.n_shell - s0.n_shell > p.N and s.n_subdrifts > s0.n_subdrifts
+
+
+def test_thin_shells_and_a_tiny_capacity_still_match_brute_force(monkeypatch):
+    """A thin shell (many shell events per collision), a short strain horizon (many global
+    rebuilds) and a neighbour capacity of one (every list overflows and is grown): the physics
+    is unchanged."""
+    from sheardiff.sim import nlist
+
+    monkeypatch.setattr(nlist, "SHELL_MIN", 0.05)
+    monkeypatch.setattr(nlist, "SHELL_MAX", 0.05)
+    monkeypatch.setattr(nlist, "S_MAX", 0.05)
+    monkeypatch.setattr(nlist, "INITIAL_CAPACITY", 1)
+    p = SimParams(phi=0.25, St=2.0, e=0.8, L=9.0, T0=3.0, seed=7, skin=1.0)
+    s = engine.init(p)
+    s.dt = 0.2
+    s0 = s
+    s, n_events = _compare_steps(p, s, 4)
+    assert n_events > 20
+    assert s.n_shell - s0.n_shell > 5 * n_events
+    assert s.n_overflows > 0 and s.n_subdrifts > s0.n_subdrifts

@@ -1,27 +1,16 @@
-"""Cell list and Lees-Edwards-aware pair list with a skin, and its rigorous rebuild criterion.
+"""Cell list and Lees-Edwards-aware pair list within a cutoff (used for the global neighbour-list
+build of :mod:`.nlist`).
 
-Pair list: every pair (i < j) with sheared minimum-image distance below ``2a + skin`` at the
-build time ``t_b``, found from a cell list (cells of side ``w >= 2a + skin``, at least 3 per
-side) with a half stencil (14 cells). For the neighbour row across the x2 boundary the x1 cells
-are taken around the particle's x1 shifted by ``-delta`` (the images of that row are displaced
-by the Lees-Edwards offset). The cell list is sorted by cell with ghost cells at both ends of
-every x3 column, so that each particle tests five contiguous runs of candidates, each at one
-fixed image shift (see :func:`_scan_pairs`).
+Pair list: every pair (i < j) with sheared minimum-image distance below ``cutoff``, found from a
+cell list (cells of side ``w >= cutoff``, at least 3 per side) with a half stencil (14 cells).
+For the neighbour row across the x2 boundary the x1 cells are taken around the particle's x1
+shifted by ``-delta`` (the images of that row are displaced by the Lees-Edwards offset). The
+cell list is sorted by cell with ghost cells at both ends of every x3 column, so that each
+particle tests five contiguous runs of candidates, each at one fixed image shift (see
+:func:`_scan_pairs`).
 
-Rebuild criterion (exact, no heuristic). Let ``S(s) = I + s e1 e2^T`` be the affine shear map,
-``s = gamma (t - t_b)``. For every image pair, ``r_ij(t) = S r_ij(t_b) + d_i - d_j`` with
-
-    d_i = Delta x_i^unwrapped - s x2_i(t_b) e1 = Delta P_i + gamma (int_{t_b}^t Delta P2_i dt) e1,
-
-``P`` the peculiar displacement (``State.disp``). ``d_i`` moves on a straight line during free
-flight (``dd_i/dt = C_i + gamma Delta P2_i e1`` is constant then). Since
-``|S r| >= sigma_min(S) |r|`` with ``sigma_min = (sqrt(4+s^2) - s)/2``, a pair outside the list
-(``|r(t_b)| > 2a + skin``) cannot touch while
-
-    max_i |d_i| <= budget(s) = (sigma_min(s) (2a + skin) - 2a) / 2.
-
-The engine checks this at every end of every straight flight segment (collisions and step
-ends) against ``budget(s_end)`` of the step, and rebuilds before a step when it could fail.
+:func:`sigma_min` is the smallest singular value of the affine shear map, the constant of the
+neighbour-list criterion (:mod:`.nlist`).
 """
 from __future__ import annotations
 
@@ -40,27 +29,9 @@ def sigma_min(s):
 
 
 @njit(**JIT_FLAGS)
-def list_budget(s, skin):
-    """Largest ``max_i |d_i|`` that keeps the pair list complete at strain ``s`` since the build. [a]
-
-    s : strain since the build ``gamma (t - t_b)``. [-]
-    skin : pair-list skin. [a]
-    """
-    return 0.5 * (sigma_min(s) * (2.0 + skin) - 2.0)
-
-
-@njit(**JIT_FLAGS)
 def n_cells(L, cutoff):
-    """Cells per side, side ``L/n >= cutoff`` up to roundoff (see :func:`effective_skin`). [-]"""
+    """Cells per side, side ``L/n >= cutoff`` up to a relative roundoff of 1e-9. [-]"""
     return int(math.floor(L / cutoff + 1e-9))
-
-
-def effective_skin(L, skin):
-    """Skin actually used: ``min(skin, L/n - 2a)`` so that cells are never narrower than the cutoff. [a]"""
-    nc = n_cells(L, 2.0 + skin)
-    if nc < 3:
-        raise ValueError(f"box L = {L} too small for three pair-list cells of side 2a + skin = {2 + skin}")
-    return min(skin, L / nc - 2.0)
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -223,7 +194,7 @@ def build_pair_list(x, L, delta, cutoff):
     x : wrapped positions (N, 3). [a]
     L : box side. [a]
     delta : Lees-Edwards offset at the build time. [a]
-    cutoff : ``2a + skin``, at most L/3. [a]
+    cutoff : pair distance, at most L/3. [a]
     """
     N = x.shape[0]
     cap = 8 * N + 16
@@ -235,64 +206,6 @@ def build_pair_list(x, L, delta, cutoff):
         pj = np.empty(npair, dtype=np.int64)
         npair = _scan_pairs(x, L, delta, cutoff, pi, pj)
     return pi[:npair].copy(), pj[:npair].copy()
-
-
-@njit(**JIT_FLAGS)
-def build_csr(N, pair_i, pair_j):
-    """CSR adjacency of the pair list: partners of i are ``nbr[nbr_start[i]:nbr_start[i+1]]``."""
-    deg = np.zeros(N + 1, dtype=np.int64)
-    for p in range(pair_i.shape[0]):
-        deg[pair_i[p] + 1] += 1
-        deg[pair_j[p] + 1] += 1
-    for i in range(N):
-        deg[i + 1] += deg[i]
-    start = deg.copy()
-    fill = deg[:N].copy()
-    nbr = np.empty(2 * pair_i.shape[0], dtype=np.int64)
-    for p in range(pair_i.shape[0]):
-        a = pair_i[p]
-        b = pair_j[p]
-        nbr[fill[a]] = b
-        fill[a] += 1
-        nbr[fill[b]] = a
-        fill[b] += 1
-    return start, nbr
-
-
-@njit(inline="always", **JIT_FLAGS)
-def excursion_particle(x, v, disp, pref, q, i, gamma, dt):
-    """``(|d_i|^2, |d_i + dt w_i|^2, |C_i|^2)`` of particle ``i`` (see :func:`predicted_excursion`). [a^2, a^2, (a/time)^2]"""
-    c1 = v[i, 0] - gamma * x[i, 1]
-    c2 = v[i, 1]
-    c3 = v[i, 2]
-    dp2 = disp[i, 1] - pref[i, 1]
-    d1 = disp[i, 0] - pref[i, 0] + gamma * q[i]
-    d3 = disp[i, 2] - pref[i, 2]
-    a = d1 * d1 + dp2 * dp2 + d3 * d3
-    e1 = d1 + dt * (c1 + gamma * dp2)
-    e2 = dp2 + dt * c2
-    e3 = d3 + dt * c3
-    b = e1 * e1 + e2 * e2 + e3 * e3
-    return a, b, c1 * c1 + c2 * c2 + c3 * c3
-
-
-@njit(**JIT_FLAGS)
-def predicted_excursion(x, v, disp, pref, q, gamma, dt):
-    """``(max_i max(|d_i|, |d_i + dt w_i|), max_i |C_i|)`` for the coming collision-free drift. [a]
-
-    ``w_i = C_i + gamma (P2_i - P2_ref,i) e1`` is the constant rate of ``d_i`` in free flight.
-    """
-    dmax2 = 0.0
-    cmax2 = 0.0
-    for i in range(x.shape[0]):
-        a, b, cc = excursion_particle(x, v, disp, pref, q, i, gamma, dt)
-        if a > dmax2:
-            dmax2 = a
-        if b > dmax2:
-            dmax2 = b
-        if cc > cmax2:
-            cmax2 = cc
-    return math.sqrt(dmax2), math.sqrt(cmax2)
 
 
 def brute_force_pairs(x, L, delta, cutoff):

@@ -8,10 +8,11 @@ and ``g = v_A - v_B`` (Lees-Edwards velocity shift included for image pairs),
 Momentum is conserved; the kinetic energy lost is ``(1 - e^2)/4 (g.k)^2`` (m = 1).
 
 Drift: during the straight-line part of a kick-drift-kick step every particle flies freely;
-contact times of the pairs in the pair list are exact roots of ``|r + g t|^2 = (2a)^2``,
-processed in time order from a binary heap (several per particle if they happen). Each particle
-keeps its own local time; after a collision only the list neighbours of the two partners are
-re-predicted, and stale events are recognised by per-particle collision counters.
+contact times of the listed neighbour pairs are exact roots of ``|r + g t|^2 = (2a)^2`` and
+shell events (:mod:`.nlist`) exact roots of ``|e_i + w_i t| = delta_shell``; both are processed
+in time order from one binary heap (many per particle if they happen). Each particle keeps its
+own local time; after an event only the particles involved are re-predicted, with their list
+neighbours, and stale events are recognised by per-particle event counters.
 """
 from __future__ import annotations
 
@@ -21,18 +22,18 @@ import numpy as np
 from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
+from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
+from sheardiff.sim.nlist import relist, shell_time
+from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
 #: Contact distance ``2a``. [a]
 CONTACT = 2.0
 #: Largest tolerated overlap ``2a - |r|``. [a]
 OVERLAP_TOL = 1e-9
 
-# kernel flags (bit mask)
-FLAG_STALE_LIST = 1
-FLAG_OVERLAP = 2
-FLAG_RUNAWAY = 4
-FLAG_DT_TOO_LARGE = 8
+#: Marker of a shell event in the heap's second particle slot.
+SHELL_EVENT = -1
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -166,19 +167,11 @@ def _advance_to(x, v, disp, pref, q, tl, i, t, gamma):
     """Fly particle ``i`` straight from its local time to ``t``; accumulate ``P = int C dt`` exactly.
 
     ``int C1 dt = v1 dtau - gamma x2_mid dtau`` over a straight segment; ``q`` accumulates
-    ``int (P2 - P2_ref) dt`` (exact trapezoid, P2 is linear) for the pair-list criterion.
+    ``int (P2 - P2_ref) dt`` (exact trapezoid, P2 is linear) for the excursion ``e_i`` (:mod:`.nlist`).
     """
     h = t - tl[i]
     if h > 0.0:
-        x2mid = x[i, 1] + 0.5 * v[i, 1] * h
-        dp2_before = disp[i, 1] - pref[i, 1]
-        disp[i, 0] += (v[i, 0] - gamma * x2mid) * h
-        disp[i, 1] += v[i, 1] * h
-        disp[i, 2] += v[i, 2] * h
-        q[i] += 0.5 * (dp2_before + disp[i, 1] - pref[i, 1]) * h
-        x[i, 0] += v[i, 0] * h
-        x[i, 1] += v[i, 1] * h
-        x[i, 2] += v[i, 2] * h
+        _fly(x, v, disp, pref, q, i, h, gamma)
         tl[i] = t
 
 
@@ -195,15 +188,6 @@ def _fly(x, v, disp, pref, q, i, h, gamma):
     x[i, 0] += v[i, 0] * h
     x[i, 1] += v[i, 1] * h
     x[i, 2] += v[i, 2] * h
-
-
-@njit(inline="always", **JIT_FLAGS)
-def drift_budget_ok(disp, pref, q, i, gamma, budget):
-    """Pair-list criterion for particle ``i``: ``|d_i| <= budget`` with ``d = P - P_ref + gamma q e1``."""
-    d1 = disp[i, 0] - pref[i, 0] + gamma * q[i]
-    d2 = disp[i, 1] - pref[i, 1]
-    d3 = disp[i, 2] - pref[i, 2]
-    return d1 * d1 + d2 * d2 + d3 * d3 <= budget * budget
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -226,55 +210,9 @@ def _predict_start(x, v, a, b, delta0, L, gamma, dt, ovmax):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _save(x, v, disp, q, i, mark, undo_idx, undo_val, n_saved):
-    """Record particle ``i``'s state at the start of the drift, once; returns the new count."""
-    if mark[i] != 0:
-        return n_saved
-    mark[i] = 1
-    undo_idx[n_saved] = i
-    for d in range(3):
-        undo_val[n_saved, d] = x[i, d]
-        undo_val[n_saved, 3 + d] = v[i, d]
-        undo_val[n_saved, 6 + d] = disp[i, d]
-    undo_val[n_saved, 9] = q[i]
-    return n_saved + 1
-
-
-@njit(**JIT_FLAGS)
-def _restore(x, v, disp, q, tl, mark, undo_idx, undo_val, n_saved):
-    """Put every particle touched in this drift back to its state at the start of the drift."""
-    for s in range(n_saved):
-        i = undo_idx[s]
-        for d in range(3):
-            x[i, d] = undo_val[s, d]
-            v[i, d] = undo_val[s, 3 + d]
-            disp[i, d] = undo_val[s, 6 + d]
-        q[i] = undo_val[s, 9]
-        tl[i] = 0.0
-        mark[i] = 0
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _end_excursion2(x, v, disp, pref, q, tl, i, t, gamma):
-    """``|d_i|^2`` of :func:`drift_budget_ok` as if particle ``i`` were flown to ``t`` by
-    :func:`_advance_to` (the same arithmetic; for ``h = 0`` the updates add exact zeros, so no
-    branch is needed), nothing written. [a^2]"""
-    h = t - tl[i]
-    x2mid = x[i, 1] + 0.5 * v[i, 1] * h
-    dp2_before = disp[i, 1] - pref[i, 1]
-    D0 = disp[i, 0] + (v[i, 0] - gamma * x2mid) * h
-    D1 = disp[i, 1] + v[i, 1] * h
-    D2 = disp[i, 2] + v[i, 2] * h
-    Q = q[i] + 0.5 * (dp2_before + D1 - pref[i, 1]) * h
-    d1 = D0 - pref[i, 0] + gamma * Q
-    d2 = D1 - pref[i, 1]
-    d3 = D2 - pref[i, 2]
-    return d1 * d1 + d2 * d2 + d3 * d3
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _predict(x, v, tl, a, b, delta0, L, gamma, dt, facc):
-    """Within-step contact time of list pair (a, b); ``inf`` if none before ``dt``; records overlaps.
+def _predict(x, v, tl, a, b, delta0, L, gamma, dt, ovmax):
+    """Within-drift contact time of list pair (a, b); ``inf`` if none before ``dt``; returns
+    ``(t, ovmax)`` with overlaps recorded.
 
     Cheap necessary test first: contact within the remaining time ``h`` needs ``c + 2 b h <= 0``
     (``b = r.g < 0``, ``c = r^2 - 4``), since ``|r + g t|^2 - 4 = c + 2 b t + g^2 t^2``.
@@ -292,35 +230,48 @@ def _predict(x, v, tl, a, b, delta0, L, gamma, dt, facc):
     c = r1 * r1 + r2 * r2 + r3 * r3 - CONTACT * CONTACT
     if c < 0.0:
         ov = CONTACT - math.sqrt(c + CONTACT * CONTACT)
-        if ov > facc[1]:
-            facc[1] = ov
+        if ov > ovmax:
+            ovmax = ov
     bb = r1 * g1 + r2 * g2 + r3 * g3
     if bb >= 0.0 or c + 2.0 * bb * (dt - t0) > 0.0:
-        return np.inf
-    return t0 + contact_time(r1, r2, r3, g1, g2, g3)
+        return np.inf, ovmax
+    return t0 + contact_time(r1, r2, r3, g1, g2, g3), ovmax
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _push_shell(p, nl, cfg, i, h, ht, hev, n):
+    """Schedule particle ``i``'s shell event if it falls inside the drift; returns the heap size."""
+    ts = p.tl[i] + shell_time(p.x, p.v, p.disp, nl.pref, nl.q, i, cfg.gamma, cfg.delta_shell)
+    if ts < h:
+        n = heap_push(ht, hev, n, ts, i, SHELL_EVENT, p.count[i], 0)
+    return n
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _push_partners(p, nl, cfg, a, skip, h, delta0, ht, hev, n, ovmax):
+    """Predict particle ``a`` against every list neighbour but ``skip``; returns (heap size, ovmax)."""
+    for k in range(nl.nn[a]):
+        c = nl.nbr[a, k]
+        if c != skip:
+            tc, ovmax = _predict(p.x, p.v, p.tl, a, c, delta0, cfg.L, cfg.gamma, h, ovmax)
+            if tc < h:
+                n = heap_push(ht, hev, n, tc, a, c, p.count[a], p.count[c])
+    return n, ovmax
 
 
 @njit(**JIT_FLAGS)
-def drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, dt, delta0, L, gamma, e,
-          budget, virial, facc, iacc, ht, hev, log_t, log_ij, max_events, tau_inv, t_mid, t_abs0,
-          tl, mark, undo_idx, undo_val):
-    """Straight-line drift of duration ``dt`` with every list-pair collision processed exactly.
+def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
+    """Straight-line drift of duration ``h`` with every collision and shell event processed exactly.
 
-    x, v, disp : positions [a], velocities [a/time], peculiar displacements [a] (N, 3), in place.
-    pref, q : pair-list reference displacement and ``int (P2-P2_ref) dt`` (rebuild criterion).
-    count : per-particle collision counters (stale-event test), in place.
-    pair_i, pair_j, nbr_start, nbr : pair list and its CSR adjacency.
-    dt : drift duration. [time]; delta0 : Lees-Edwards offset at the start. [a]
-    L : box side [a]; gamma : shear rate [1/time]; e : restitution [-].
-    budget : largest ``|d_i|`` for which the pair list is provably complete. [a]
-    virial (3,3), facc = [energy_loss, max_overlap], iacc = [n_collisions, ..., n_logged]: accumulators.
-    ht, hev : heap storage (reused); log_t, log_ij : optional collision log (size 0 = off).
-    max_events : runaway guard on collisions in this drift. [-]
-    tau_inv : ``1/tau_p`` (0 = no drag). [1/time]
+    p : particles (:class:`.records.Particles`), in place; ``p.tl`` all 0 on entry and on return.
+    nl : neighbour list (:class:`.nlist.NeighbourList`), complete on entry (strain since ``t_b``
+        at the end of the drift at most ``cfg.s_max``); kept complete by shell events.
+    cfg : :class:`.records.KernelConfig`; acc : :class:`.records.Accumulators`, in place.
+    log : :class:`.records.EventLog` (capacity 0 = off).
+    h : drift duration. [time]
+    t_abs0 : absolute time of the start of this drift. [time]
     t_mid : time from the start of this drift to the middle of the kick-drift-kick step. [time]
-    t_abs0 : absolute time of the start of this drift (for the collision log only). [time]
-    tl, mark, undo_idx, undo_val : work storage, (N,), (N,), (N,), (N, 10): local times and
-        touched marks (all 0 on entry and on return), the undo log of touched particles.
+    ht, hev : heap storage (reused, grown when needed); cand : work array of N indices.
 
     Drag at a collision (second order with impulses): the half kicks give every particle the
     drag of half a step before and after its drift, but a pair colliding at time ``t_c`` of the
@@ -332,47 +283,68 @@ def drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, dt, delta0
     the corrected rule would not leave the pair receding along those lines (grazing contacts),
     the plain rule on the drift velocities is used, so overlaps are impossible.
 
-    Cost (per drift): one pass over the pair list at the start (:func:`_predict_start`: only
-    pairs in contact before ``dt`` enter the heap), a few predictions per collision, and one pass
-    over the particles at the end. Only the particles that collide change before that final
-    flight of everyone to ``dt``; their state at the start is kept in the undo log (no full
-    checkpoint). The pair-list check at ``dt`` is made for them before anything is written; the
-    others fly the straight line whose ends the caller's ``predicted_excursion`` bounded (``d_i``
-    is linear in time in free flight). On ``FLAG_STALE_LIST`` the particles are therefore
-    exactly as on entry (the caller restores its accumulators and redoes the drift).
+    Shell event of ``i`` (``|e_i| = delta_shell``): ``i`` is flown to the event, re-listed
+    (:func:`.nlist.relist`), its counter bumped (its pending events become stale) and its
+    collisions with the new neighbours and its next shell event are predicted.
 
-    Positions are left unwrapped (consistent continuation); returns ``(flag, ht, hev)``.
+    Cost: one pass over the neighbour rows at the start (only pairs in contact before ``h`` and
+    shell events before ``h`` enter the heap), a few predictions per event, one pass over the
+    particles at the end. Positions are left unwrapped; returns ``(flag, nl, ht, hev)``.
     """
+    x = p.x
+    v = p.v
+    tl = p.tl
+    count = p.count
     N = x.shape[0]
+    L = cfg.L
+    gamma = cfg.gamma
+    e = cfg.e
+    tau_inv = cfg.tau_inv
+    delta0 = le_offset_at(gamma * t_abs0, L)
+    s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0
     n = 0
-    n_saved = 0
-    ovmax = facc[1]
-    ht, hev = heap_reserve(ht, hev, 0, pair_i.shape[0] + 64)
-    for p in range(pair_i.shape[0]):
-        a = pair_i[p]
-        b = pair_j[p]
-        t, ovmax = _predict_start(x, v, a, b, delta0, L, gamma, dt, ovmax)
-        if t < dt:
-            n = heap_push(ht, hev, n, t, a, b, count[a], count[b])
-    facc[1] = ovmax
+    ovmax = acc.max_overlap[0]
+    n_pairs = 0
+    for i in range(N):
+        n_pairs += nl.nn[i]
+    ht, hev = heap_reserve(ht, hev, 0, n_pairs // 2 + N + 64)
+    for a in range(N):
+        for k in range(nl.nn[a]):
+            b = nl.nbr[a, k]
+            if b > a:
+                t, ovmax = _predict_start(x, v, a, b, delta0, L, gamma, h, ovmax)
+                if t < h:
+                    n = heap_push(ht, hev, n, t, a, b, count[a], count[b])
+        n = _push_shell(p, nl, cfg, a, h, ht, hev, n)
     kvec = np.empty(3, dtype=np.float64)
     gvec = np.empty(3, dtype=np.float64)
     vA = np.empty(3, dtype=np.float64)
     vB = np.empty(3, dtype=np.float64)
     n_events = 0
+    max_events = cfg.max_events_per_particle * N
     while n > 0:
         t, a, b, ca, cb, n = heap_pop(ht, hev, n)
+        if b == SHELL_EVENT:
+            if ca != count[a]:
+                continue
+            _advance_to(x, v, p.disp, nl.pref, nl.q, tl, a, t, gamma)
+            nl, n_over = relist(nl, x, p.disp, a, s0 + gamma * t, L, cfg.radius, cfg.n_cells, cand)
+            acc.n_overflows[0] += n_over
+            acc.n_shell[0] += 1
+            count[a] += 1
+            ht, hev = heap_reserve(ht, hev, n, n + nl.nn[a] + 1)
+            n, ovmax = _push_partners(p, nl, cfg, a, -1, h, delta0, ht, hev, n, ovmax)
+            n = _push_shell(p, nl, cfg, a, h, ht, hev, n)
+            n_events += 1
+            if n_events > 2 * max_events:
+                flag |= FLAG_RUNAWAY
+                break
+            continue
         if ca != count[a] or cb != count[b]:
             continue
-        n_saved = _save(x, v, disp, q, a, mark, undo_idx, undo_val, n_saved)
-        n_saved = _save(x, v, disp, q, b, mark, undo_idx, undo_val, n_saved)
-        _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
-        _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
-        if not drift_budget_ok(disp, pref, q, a, gamma, budget) or not drift_budget_ok(disp, pref, q, b, gamma, budget):
-            _restore(x, v, disp, q, tl, mark, undo_idx, undo_val, n_saved)
-            flag |= FLAG_STALE_LIST
-            return flag, ht, hev
+        _advance_to(x, v, p.disp, nl.pref, nl.q, tl, a, t, gamma)
+        _advance_to(x, v, p.disp, nl.pref, nl.q, tl, b, t, gamma)
         r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
                                    delta0 + gamma * L * t, L)
         dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
@@ -421,8 +393,8 @@ def drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, dt, delta0
             gvec[2] = vA[2] - vB[2]
             gk, loss = collide(vA, vB, kvec, gvec, e)
         ov = CONTACT - dist
-        if ov > facc[1]:
-            facc[1] = ov
+        if ov > ovmax:
+            ovmax = ov
         J = 0.5 * (1.0 + e) * gk
         rr = (r1, r2, r3)
         for d in range(3):
@@ -430,52 +402,30 @@ def drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, dt, delta0
             v[b, d] = vB[d]
             dpa = -J * kvec[d]
             for c in range(3):
-                virial[c, d] += rr[c] * dpa
-        facc[0] += loss
-        iacc[0] += 1
+                acc.virial[c, d] += rr[c] * dpa
+        acc.energy_loss[0] += loss
+        acc.n_collisions[0] += 1
         count[a] += 1
         count[b] += 1
-        if iacc[2] < log_t.shape[0]:
-            log_t[iacc[2]] = t_abs0 + t
-            log_ij[iacc[2], 0] = a
-            log_ij[iacc[2], 1] = b
-            iacc[2] += 1
+        m = log.n[0]
+        if m < log.t.shape[0]:
+            log.t[m] = t_abs0 + t
+            log.ij[m, 0] = p.perm[a]
+            log.ij[m, 1] = p.perm[b]
+            log.n[0] = m + 1
         n_events += 1
         if n_events > max_events:
             flag |= FLAG_RUNAWAY
-            return flag, ht, hev
-        ht, hev = heap_reserve(ht, hev, n, n + (nbr_start[a + 1] - nbr_start[a]) + (nbr_start[b + 1] - nbr_start[b]))
-        for s in range(nbr_start[a], nbr_start[a + 1]):
-            c = nbr[s]
-            tc = _predict(x, v, tl, a, c, delta0, L, gamma, dt, facc)
-            if tc < dt:
-                n = heap_push(ht, hev, n, tc, a, c, count[a], count[c])
-        for s in range(nbr_start[b], nbr_start[b + 1]):
-            c = nbr[s]
-            if c != a:
-                tc = _predict(x, v, tl, b, c, delta0, L, gamma, dt, facc)
-                if tc < dt:
-                    n = heap_push(ht, hev, n, tc, b, c, count[b], count[c])
-    # pair-list check at dt for the particles that collided; the others flew the straight
-    # line whose end the caller's predicted_excursion already bounded below the budget
-    worst2 = 0.0
-    total2 = 0.0  # propagates a NaN, which max() may drop
-    for s in range(n_saved):
-        e2 = _end_excursion2(x, v, disp, pref, q, tl, undo_idx[s], dt, gamma)
-        worst2 = max(worst2, e2)
-        total2 += e2
-    if not (worst2 <= budget * budget and total2 == total2):
-        flag |= FLAG_STALE_LIST
-    if flag != 0:
-        _restore(x, v, disp, q, tl, mark, undo_idx, undo_val, n_saved)
-        if facc[1] > OVERLAP_TOL:
-            flag |= FLAG_OVERLAP
-        return flag, ht, hev
+            break
+        ht, hev = heap_reserve(ht, hev, n, n + nl.nn[a] + nl.nn[b] + 2)
+        n, ovmax = _push_partners(p, nl, cfg, a, -1, h, delta0, ht, hev, n, ovmax)
+        n, ovmax = _push_partners(p, nl, cfg, b, a, h, delta0, ht, hev, n, ovmax)
+        n = _push_shell(p, nl, cfg, a, h, ht, hev, n)
+        n = _push_shell(p, nl, cfg, b, h, ht, hev, n)
     for i in range(N):
-        _fly(x, v, disp, pref, q, i, dt - tl[i], gamma)
+        _fly(x, v, p.disp, nl.pref, nl.q, i, h - tl[i], gamma)
     tl[:] = 0.0
-    for s in range(n_saved):
-        mark[undo_idx[s]] = 0
-    if facc[1] > OVERLAP_TOL:
+    acc.max_overlap[0] = ovmax
+    if ovmax > OVERLAP_TOL:
         flag |= FLAG_OVERLAP
-    return flag, ht, hev
+    return flag, nl, ht, hev

@@ -1,62 +1,73 @@
-"""Engine: ``time_step(params)``, ``init(params) -> State``, ``advance(state, params, n) -> State``.
+"""Engine: ``init(params) -> State``, ``advance(state, params, n) -> State`` (and ``time_step``).
 
 One step of length dt is a kick-drift-kick (Strang) splitting of the paper's model (SPEC
 section 2, paper Eq. (1)-(2)):
 
 1. half kick: exact drag relaxation at fixed x, ``C <- C exp(-dt/(2 tau_p))`` (:mod:`.drag`);
 2. drift: straight-line free flight for dt with every collision processed exactly, in time
-   order, from the pair list (:func:`.collide.drift`), then wrap into the Lees-Edwards box;
-   a pair colliding at time ``t_c`` of the step has its drag moved from ``dt/2`` to ``t_c``
-   around the impulse (factor ``exp(-(t_c - dt/2)/tau_p)`` before, its inverse after), which
-   keeps the scheme second order in dt with collisions (without it: first order);
+   order (:func:`.collide.drift`), then wrap into the Lees-Edwards box; a pair colliding at time
+   ``t_c`` of the step has its drag moved from ``dt/2`` to ``t_c`` around the impulse (factor
+   ``exp(-(t_c - dt/2)/tau_p)`` before, its inverse after), which keeps the scheme second order
+   in dt with collisions (without it: first order);
 3. half kick.
 
-Second order in dt for the drag (tested on single trajectories with ~40 collisions), exact
-contact times for the straight-line drift. Since collisions are exact, dt only controls the
-drag splitting; the steady T at St = 5 is unchanged within 2 % up to dt = tau_p/50. The pair
-list is rebuilt before a step whenever the rigorous criterion of :mod:`.cells` could fail during
-it; every sub-drift is undone (undo log of the particles that collided) and redone with a fresh
-list (and, if needed, cut in shorter exact sub-drifts) should the criterion fail in flight, so
-no collision is ever missed. All steps of one ``advance`` call run inside one numba kernel:
+Collisions are exact, so dt only controls the drag splitting and may be long (many collisions
+per particle per step). Candidate pairs come from per-particle neighbour lists in the frozen
+shear frame (:mod:`.nlist`), kept complete inside the drift by shell events: when a particle's
+excursion from its reference point reaches ``delta_shell`` it is re-listed at that instant. The
+only global rebuild is required by the strain horizon ``s_max`` of the frozen frame; a drift that
+would pass it is cut there into exact sub-drifts (nothing changes in the physics). All steps of
+one ``advance`` call run inside one numba kernel, :func:`run_steps`:
 
-    half_kick                                   # step 0 only; later steps: in close_step
+    half_kick                                   # step 0 only; later steps: in _close_step
     for each step:
         repeat (sub-drifts, normally one):
-            budget = list_budget(strain since build at the end of the sub-drift)
-            pred = predicted_excursion(h)       # from close_step for a whole step
-            if pred >= budget: rebuild pair list (cell list), or halve h
-            drift(h)                            # heap of in-step contacts, exact collisions
-            on stale list: restore accumulators, rebuild, redo with h/2
-        close_step: wrap, half kick, [next step: half kick, predicted_excursion(dt)]
+            if list invalid or the horizon is near: global rebuild (spatial sort, cells, lists)
+            h = min(rest of the step, time to the strain horizon)
+            drift(h)                            # heap of contacts and shell events
+        _close_step: wrap, half kick, [next step: half kick]
 
-Per step at low density the cost is O(N + pairs) with small constants: one pass over the pair
-list (``drift``), two over the particles (``drift``'s final flight, ``close_step``), and the
-pair-list rebuild every few steps (see ``benchmarks/engine.py``).
+Spatial sorting: at every global rebuild the particles are reordered in cell order (memory
+locality of the neighbour rows); the kernel's arrays carry the permutation ``perm`` and
+:func:`advance` returns ``x, v, disp`` in the original particle order (a gather/scatter of
+O(N) per call).
 """
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
 from sheardiff.params import SimParams
-from sheardiff.sim import collide as _co
+from sheardiff.sim import nlist as _nl
+from sheardiff.sim import seed as _seed
 from sheardiff.sim.box import le_offset, wrap_all, wrap_particle
-from sheardiff.sim.cells import (build_csr, build_pair_list, effective_skin, excursion_particle, list_budget,
-                                 predicted_excursion)
+from sheardiff.sim.collide import OVERLAP_TOL, drift
 from sheardiff.sim.drag import half_kick, kick_decay, kick_particle
+from sheardiff.sim.nlist import rebuild, sort_order
+from sheardiff.sim.records import Accumulators, EngineFlag, KernelConfig, Particles, new_log
 from sheardiff.state import State
 
 #: Largest move of a particle relative to its neighbours in one step, in units of ``a``. [a]
 MAX_MOVE_PER_STEP = 0.05
 #: Runaway guard: collisions allowed in one drift per particle. [-]
 MAX_EVENTS_PER_PARTICLE = 1_000
+#: Reorder the particles in cell order at every global rebuild (memory locality). [-]
+SORT = True
+#: Without shear: shell events per particle after which a step start re-sorts the particles. [-]
+RESORT_RELISTS = 20.0
+#: Melting of a lattice (no drag, no shear, T = 1): time step and steps per ``advance`` call. [1/gamma, -]
+MELT_DT = 0.1
+MELT_CHUNK = 10
 
 
 def time_step(params: SimParams) -> float:
-    """Time step ``dt = min(tau_p, tau_c)/dt_factor`` capped at ``0.05 a / v_scale`` (SPEC section 2). [1/gamma]
+    """(Transitional: the rule moves to ``sheardiff.settings``; used only when ``params`` has no ``dt``.)
+
+    Time step ``dt = min(tau_p, tau_c)/dt_factor`` capped at ``0.05 a / v_scale`` (SPEC section 2). [1/gamma]
 
     ``tau_c = theory.a_priori_tau_c(St, phi, e, shear_rate, T0)``; ``v_scale`` is the largest of
     ``sqrt(T0)``, ``gamma a`` and the speed ``sqrt(T)`` implied by ``tau_c`` through the Enskog
@@ -74,151 +85,119 @@ def time_step(params: SimParams) -> float:
     return float(min(dt, MAX_MOVE_PER_STEP / v_scale))
 
 
-@njit(**JIT_FLAGS)
-def _rebuild(x, disp, pref, q, L, delta, skin):
-    pair_i, pair_j = build_pair_list(x, L, delta, 2.0 + skin)
-    nbr_start, nbr = build_csr(x.shape[0], pair_i, pair_j)
-    pref[:, :] = disp
-    q[:] = 0.0
-    return pair_i, pair_j, nbr_start, nbr
+def _step_of(params: SimParams) -> float:
+    """The run's time step: ``params.dt`` when the parameters carry one, else :func:`time_step`. [1/gamma]"""
+    dt = getattr(params, "dt", None)
+    return float(dt) if dt is not None else time_step(params)
 
 
 @njit(**JIT_FLAGS)
-def _close_step(x, v, disp, pref, q, delta_end, L, gamma, decay_half, h_next, prepare):
-    """End a step and, with ``prepare``, begin the next, in one pass over the particles.
+def _global_rebuild(p, nl, cfg, acc, t):
+    """Global rebuild at time ``t`` (positions wrapped): optional spatial sort, then every particle
+    listed afresh with reference time ``t_b = t`` (:func:`.nlist.rebuild`). Returns the list."""
+    if cfg.sort:
+        order = sort_order(p.x, cfg.L, cfg.n_cells)
+        for arr in (p.x, p.v, p.disp):
+            tmp = arr[order]
+            arr[:, :] = tmp
+        tmp_i = p.perm[order]
+        p.perm[:] = tmp_i
+    p.count[:] = 0
+    nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells)
+    acc.n_overflows[0] += n_over
+    acc.n_rebuilds[0] += 1
+    return nl
 
-    Per particle: wrap into the box (:func:`.box.wrap_particle`, offset ``delta_end``), the
-    closing half kick; with ``prepare`` also the opening half kick of the next step and the
-    terms of :func:`.cells.predicted_excursion` for a drift of ``h_next`` (the same arithmetic
-    as the separate kernels). Returns ``predicted_excursion``'s pair (zeros without ``prepare``).
-    """
+
+@njit(**JIT_FLAGS)
+def _close_step(x, v, delta_end, L, gamma, decay_half, prepare):
+    """End a step and, with ``prepare``, begin the next, in one pass over the particles: wrap into
+    the box (:func:`.box.wrap_particle`, offset ``delta_end``), the closing half kick and, with
+    ``prepare``, the opening half kick of the next step."""
     kick = decay_half != 1.0
-    dmax2 = 0.0
-    cmax2 = 0.0
     for i in range(x.shape[0]):
         wrap_particle(x, v, i, delta_end, L, gamma)
         if kick:
             kick_particle(x, v, i, gamma, decay_half)
-        if prepare:
-            if kick:
+            if prepare:
                 kick_particle(x, v, i, gamma, decay_half)
-            a, b, cc = excursion_particle(x, v, disp, pref, q, i, gamma, h_next)
-            if a > dmax2:
-                dmax2 = a
-            if b > dmax2:
-                dmax2 = b
-            if cc > cmax2:
-                cmax2 = cc
-    return math.sqrt(dmax2), math.sqrt(cmax2)
 
 
 @njit(**JIT_FLAGS)
-def run_steps(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, list_valid, t_build,
-              time0, dt, n_steps, L, gamma, decay_half, e, skin, virial, facc, iacc,
-              log_t, log_ij, tau_inv):
+def run_steps(p, nl, cfg, acc, log, time0, n_steps):
     """Advance ``n_steps`` kick-drift-kick steps in place (see module docstring).
 
-    The drift of one step may be cut into shorter exact sub-drifts (each preceded by the
-    pair-list check, with a rebuild when needed) when particles are too fast for the skin;
-    this changes nothing in the physics, the drift being exact free flight with collisions.
+    p : :class:`.records.Particles`; nl : :class:`.nlist.NeighbourList` (rebuilt when invalid);
+    cfg : :class:`.records.KernelConfig`; acc : :class:`.records.Accumulators`;
+    log : :class:`.records.EventLog`; time0 : time at the start. [1/gamma]; n_steps : steps. [-]
 
-    facc = [energy_loss, max_overlap]; iacc = [n_collisions, n_rebuilds, n_logged, n_subdrifts].
-    Returns ``(flag, steps_done, t_build, pair_i, pair_j, nbr_start, nbr)``; flag 0 = success.
+    Returns ``(flag, steps_done, nl)``; flag 0 (``EngineFlag.OK``) = success.
     """
-    N = x.shape[0]
-    ht = np.empty(2 * pair_i.shape[0] + 64, dtype=np.float64)
+    N = p.x.shape[0]
+    dt = cfg.dt
+    gamma = cfg.gamma
+    ht = np.empty(8 * N + 64, dtype=np.float64)
     hev = np.empty((ht.shape[0], 4), dtype=np.int64)
-    max_events = MAX_EVENTS_PER_PARTICLE * N
-    tl = np.zeros(N, dtype=np.float64)
-    mark = np.zeros(N, dtype=np.int64)
-    undo_idx = np.empty(N, dtype=np.int64)
-    undo_val = np.empty((N, 10), dtype=np.float64)
-    cvir = np.empty_like(virial)
-    cf = np.empty_like(facc)
-    ci = np.empty_like(iacc)
-    pred_next = 0.0
-    have_next = False  # pred_next is predicted_excursion(..., dt) of the current state
+    cand = np.empty(N, dtype=np.int64)
+    horizon = cfg.s_max / gamma if gamma > 0.0 else np.inf
     for s in range(n_steps):
         t = time0 + s * dt
         if s == 0:
-            half_kick(x, v, gamma, decay_half)  # later steps get it from _close_step
+            half_kick(p.x, p.v, gamma, cfg.decay_half)  # later steps get it from _close_step
         done = 0.0
-        n_redo = 0
         while True:
             tseg = t + done
-            h = dt - done
+            rest = dt - done
+            left = nl.t_b[0] + horizon - tseg
+            need = nl.valid[0] == 0
+            if left < rest and left < 0.5 * horizon:
+                need = True  # the horizon is near: rebuild now rather than cut a short drift
+            if (done == 0.0 and cfg.resort_relists > 0.0
+                    and nl.n_relist[0] > cfg.resort_relists * N):
+                need = True
+            if need:
+                nl = _global_rebuild(p, nl, cfg, acc, tseg)
+                left = horizon
+            h = rest
             last = True
-            rebuilt = False
-            ok = False
-            if n_redo > 1:  # a fresh list was not enough: shorter sub-drift
-                h = h * 0.5 ** (n_redo - 1)
+            if left < rest:
+                h = left
                 last = False
-            for attempt in range(64):
-                budget = list_budget(gamma * (tseg + h - t_build), skin)
-                if have_next:  # first attempt of a whole step (h = dt), nothing changed since
-                    pred = pred_next
-                    have_next = False
-                else:
-                    pred, cmax = predicted_excursion(x, v, disp, pref, q, gamma, h)
-                if list_valid and pred < budget:
-                    ok = True
-                    break
-                if not rebuilt or not list_valid:
-                    pair_i, pair_j, nbr_start, nbr = _rebuild(x, disp, pref, q, L, le_offset(gamma * tseg, L), skin)
-                    list_valid = True
-                    rebuilt = True
-                    iacc[1] += 1
-                    t_build = tseg
-                else:
-                    h *= 0.5
-                    last = False
-            if not ok:
-                return _co.FLAG_DT_TOO_LARGE, s, t_build, pair_i, pair_j, nbr_start, nbr
-            if not last:
-                iacc[3] += 1
-            delta0 = le_offset(gamma * tseg, L)
-            # collisions can speed particles up beyond the prediction: on a stale-list flag the
-            # drift has put the particles back (undo log); restore the accumulators, rebuild and
-            # redo the sub-drift at half the length
-            cvir[:, :] = virial
-            cf[:] = facc
-            ci[:] = iacc
-            flag, ht, hev = _co.drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, h, delta0,
-                                      L, gamma, e, budget, virial, facc, iacc, ht, hev, log_t, log_ij,
-                                      max_events, tau_inv, 0.5 * dt - done, tseg, tl, mark, undo_idx, undo_val)
-            if flag == _co.FLAG_STALE_LIST:
-                virial[:, :] = cvir
-                facc[:] = cf
-                iacc[:] = ci
-                list_valid = False
-                n_redo += 1
-                if n_redo > 64:
-                    return flag, s, t_build, pair_i, pair_j, nbr_start, nbr
-                continue
+            flag, nl, ht, hev = drift(p, nl, cfg, acc, log, h, tseg, 0.5 * dt - done, ht, hev, cand)
             if flag != 0:
-                return flag, s, t_build, pair_i, pair_j, nbr_start, nbr
+                return flag, s, nl
             if last:
-                # wrap, closing half kick, and the next step's opening kick and prediction
-                have_next = s + 1 < n_steps
-                pred_next, cmax = _close_step(x, v, disp, pref, q, le_offset(gamma * (t + dt), L), L, gamma,
-                                              decay_half, dt, have_next)
+                # wrap, closing half kick, and the next step's opening kick
+                _close_step(p.x, p.v, le_offset(gamma * (t + dt), cfg.L), cfg.L, gamma, cfg.decay_half,
+                            s + 1 < n_steps)
                 break
-            wrap_all(x, v, le_offset(gamma * (tseg + h), L), L, gamma)
+            wrap_all(p.x, p.v, le_offset(gamma * (tseg + h), cfg.L), cfg.L, gamma)
             done += h
-            n_redo = 0
-    return 0, n_steps, t_build, pair_i, pair_j, nbr_start, nbr
+            acc.n_subdrifts[0] += 1
+    return 0, n_steps, nl
 
 
 _FLAG_TEXT = {
-    _co.FLAG_STALE_LIST: "pair list became incomplete during a step (a collision could be missed)",
-    _co.FLAG_OVERLAP: f"overlap above {_co.OVERLAP_TOL:g} a",
-    _co.FLAG_RUNAWAY: "runaway number of collisions in one step (inelastic collapse?)",
-    _co.FLAG_DT_TOO_LARGE: "a particle too fast for the pair-list skin even over a tiny sub-drift",
+    EngineFlag.OVERLAP: f"overlap above {OVERLAP_TOL:g} a",
+    EngineFlag.RUNAWAY: "runaway number of collisions in one step (inelastic collapse?)",
 }
 
 
 def _flag_message(flag: int) -> str:
     return "; ".join(text for bit, text in _FLAG_TEXT.items() if flag & bit) or f"flag {flag}"
+
+
+def kernel_config(state: State, params: SimParams) -> KernelConfig:
+    """The kernel's constants for ``state`` under ``params``."""
+    gamma = float(params.shear_rate)
+    geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma)
+    tau_p = float(params.tau_p)
+    return KernelConfig(L=float(params.L), gamma=gamma, e=float(params.e),
+                        tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
+                        decay_half=kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
+                        radius=geom.radius, delta_shell=geom.delta_shell, s_max=geom.s_max,
+                        n_cells=geom.n_cells, max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
+                        sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0)
 
 
 def advance(state: State, params: SimParams, n_steps: int, event_log: dict | None = None) -> State:
@@ -228,50 +207,59 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     params : the run's parameters (the same as for :func:`init`).
     n_steps : number of steps, ``>= 0``. [-]
     event_log : optional dict with ``capacity`` (int); filled with ``t`` (absolute collision
-        times) and ``pairs`` (i, j) of the collisions, for tests.
+        times) and ``pairs`` (i, j) of the collisions (original particle indices), for tests.
 
-    Raises ``RuntimeError`` when a kernel flag reports a problem (overlap, stale list, runaway).
+    Raises ``RuntimeError`` when a kernel flag reports a problem (overlap, runaway).
     """
     n_steps = int(n_steps)
     if n_steps < 0:
         raise ValueError("n_steps must be >= 0")
     s = state.copy()
     N = s.x.shape[0]
-    if s.pref is None:
-        s.pref = s.disp.copy()
-        s.q = np.zeros(N)
-        s.count = np.zeros(N, dtype=np.int64)
-        s.list_valid = False
-    cap = int(event_log["capacity"]) if event_log is not None else 0
-    log_t = np.zeros(cap)
-    log_ij = np.zeros((cap, 2), dtype=np.int64)
-    facc = np.array([s.energy_loss, s.max_overlap], dtype=np.float64)
-    iacc = np.array([s.n_collisions, s.n_rebuilds, 0, s.n_subdrifts], dtype=np.int64)
-    virial = np.ascontiguousarray(s.virial, dtype=np.float64)
-    decay_half = kick_decay(0.5 * s.dt, float(params.tau_p))
-    flag, done, t_build, pi, pj, ns, nb = run_steps(
-        s.x, s.v, s.disp, s.pref, s.q, s.count, s.pair_i, s.pair_j, s.nbr_start, s.nbr, s.list_valid,
-        float(s.t_build), float(s.time), float(s.dt), n_steps, float(params.L), float(params.shear_rate),
-        decay_half, float(params.e), effective_skin(float(params.L), float(params.skin)), virial, facc, iacc, log_t, log_ij,
-        0.0 if math.isinf(params.tau_p) else 1.0 / float(params.tau_p))
+    cfg = kernel_config(s, params)
+    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells)
+    if s.perm is None:
+        s.perm = np.arange(N, dtype=np.int64)
+    if s.nlist is None or s.list_geometry != geom:
+        s.nlist = _nl.empty_list(N, cfg.n_cells)
+        s.list_geometry = geom
+    perm = s.perm
+    # the kernel works in its own (sorted) order; gather the public arrays into it
+    p = Particles(x=s.x[perm], v=s.v[perm], disp=s.disp[perm], perm=perm,
+                  count=np.zeros(N, dtype=np.int64), tl=np.zeros(N))
+    acc = Accumulators(virial=np.ascontiguousarray(s.virial, dtype=np.float64),
+                       energy_loss=np.array([s.energy_loss]), max_overlap=np.array([s.max_overlap]),
+                       n_collisions=np.array([s.n_collisions], dtype=np.int64),
+                       n_rebuilds=np.array([s.n_rebuilds], dtype=np.int64),
+                       n_shell=np.array([s.n_shell], dtype=np.int64),
+                       n_subdrifts=np.array([s.n_subdrifts], dtype=np.int64),
+                       n_overflows=np.array([s.n_overflows], dtype=np.int64))
+    log = new_log(int(event_log["capacity"]) if event_log is not None else 0)
+    flag, done, nl = run_steps(p, s.nlist, cfg, acc, log, float(s.time), n_steps)
     if flag != 0:
         raise RuntimeError(f"engine stopped at step {s.step + done} (t = {s.time + done * s.dt:.6g}): "
                            f"{_flag_message(flag)}")
-    s.pair_i, s.pair_j, s.nbr_start, s.nbr = pi, pj, ns, nb
-    s.list_valid = True if n_steps > 0 else s.list_valid
-    s.t_build = float(t_build)
-    s.virial = virial
-    s.energy_loss = float(facc[0])
-    s.max_overlap = float(facc[1])
-    s.n_collisions = int(iacc[0])
-    s.n_rebuilds = int(iacc[1])
-    s.n_subdrifts = int(iacc[3])
+    # scatter back into the original particle order
+    for name, arr in (("x", p.x), ("v", p.v), ("disp", p.disp)):
+        out = np.empty_like(arr)
+        out[p.perm] = arr
+        setattr(s, name, out)
+    s.perm = p.perm
+    s.nlist = nl
+    s.virial = acc.virial
+    s.energy_loss = float(acc.energy_loss[0])
+    s.max_overlap = float(acc.max_overlap[0])
+    s.n_collisions = int(acc.n_collisions[0])
+    s.n_rebuilds = int(acc.n_rebuilds[0])
+    s.n_shell = int(acc.n_shell[0])
+    s.n_subdrifts = int(acc.n_subdrifts[0])
+    s.n_overflows = int(acc.n_overflows[0])
     s.time = float(s.time + n_steps * s.dt)
     s.step = int(s.step + n_steps)
     if event_log is not None:
-        m = int(iacc[2])
-        event_log["t"] = log_t[:m].copy()
-        event_log["pairs"] = log_ij[:m].copy()
+        m = int(log.n[0])
+        event_log["t"] = log.t[:m].copy()
+        event_log["pairs"] = log.ij[:m].copy()
     return s
 
 
@@ -285,17 +273,30 @@ def make_state(x, v, params: SimParams, dt: float, shear_rate: float | None = No
                  shear_rate=float(params.shear_rate if shear_rate is None else shear_rate), L=float(params.L))
 
 
+def melt(x, params: SimParams, rng, collisions_per_particle: float = _seed.MELT_COLLISIONS) -> np.ndarray:
+    """Melt a configuration with this engine's exact hard-sphere dynamics (no drag, no shear,
+    Maxwellian ``T = 1`` from ``rng``, ``dt = MELT_DT``) for ``collisions_per_particle``
+    collisions per particle; returns the wrapped positions. [a]"""
+    mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, e=1.0)
+    s = make_state(x, _seed.maxwellian(x.shape[0], 1.0, rng), mp, MELT_DT)
+    target = 0.5 * collisions_per_particle * x.shape[0]
+    while s.n_collisions < target:
+        s = advance(s, mp, MELT_CHUNK)
+    return s.x
+
+
 def init(params: SimParams) -> State:
     """Initial state (SPEC section 2): non-overlapping random positions, then velocities.
 
-    Positions: random sequential addition at low phi, a melted lattice above
-    (:mod:`.seed`); velocities equal the local fluid velocity (``T0 = 0``) or the fluid velocity
-    plus a Maxwellian at ``T0`` with zero total peculiar momentum. Bit-identical from
-    ``(params, seed)`` (numpy ``Generator(PCG64(seed))``).
+    Positions: random sequential addition at low phi, above a random subset of a lattice melted
+    by :func:`melt` (:mod:`.seed`); velocities equal the local fluid velocity (``T0 = 0``) or the
+    fluid velocity plus a Maxwellian at ``T0`` with zero total peculiar momentum. Bit-identical
+    from ``(params, seed)`` (numpy ``Generator(PCG64(seed))``). The time step is ``params.dt``
+    where the parameters carry one, else :func:`time_step`.
     """
-    from sheardiff.sim import seed as _seed
-
     rng = np.random.Generator(np.random.PCG64(params.seed))
     x = _seed.initial_positions(params.N, params.L, params.phi_realised, rng)
+    if _seed.needs_melting(params.phi_realised):
+        x = melt(x, params, rng)
     v = _seed.initial_velocities(x, params.shear_rate, params.T0, rng)
-    return make_state(x, v, params, time_step(params))
+    return make_state(x, v, params, _step_of(params))

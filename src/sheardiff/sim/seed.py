@@ -3,8 +3,10 @@
 - ``phi <= RSA_PHI_MAX``: random sequential addition (uniform trial positions, rejected when
   closer than ``2a (1 + 1e-9)`` to a placed sphere; cell grid of side >= 2a).
 - above: a random subset of the densest orthorhombic SC/BCC/FCC lattice with spacing >= 2a
-  that fits the box, melted by this package's own exact hard-sphere event dynamics (no drag, no shear,
-  Maxwellian T = 1) for ``MELT_COLLISIONS`` collisions per particle.
+  that fits the box; the engine melts it (``sheardiff.sim.engine.melt``: exact hard-sphere
+  event dynamics, no drag, no shear, Maxwellian T = 1 drawn by :func:`maxwellian` from the same
+  generator) for ``MELT_COLLISIONS`` collisions per particle. This module imports no other part
+  of the package but the numba flags.
 
 All randomness comes from the numpy ``Generator`` passed in (PCG64 seeded from the run seed).
 """
@@ -143,56 +145,24 @@ def maxwellian(N, T, rng):
     return C
 
 
-def melt(x, L, rng, collisions_per_particle=MELT_COLLISIONS, skin=0.6):
-    """Melt a configuration with exact hard-sphere dynamics (no drag, no shear, T = 1). [a]
-
-    Returns new wrapped positions after ``collisions_per_particle`` collisions per particle.
-    """
-    from sheardiff.sim.cells import effective_skin
-    from sheardiff.sim.engine import run_steps
-    from sheardiff.theory import tau_c_ignited
-
-    N = x.shape[0]
-    phi = N * 4.0 * math.pi / 3.0 / L**3
-    x = np.ascontiguousarray(x, dtype=np.float64).copy()
-    v = maxwellian(N, 1.0, rng)
-    disp = np.zeros((N, 3))
-    pref = np.zeros((N, 3))
-    q = np.zeros(N)
-    count = np.zeros(N, dtype=np.int64)
-    e8 = np.zeros(0, dtype=np.int64)
-    # mean free time ~ tau_c; a step of tau_c/20 keeps moves well inside the skin
-    dt = min(float(tau_c_ignited(phi, 1.0, "carnahan-starling")) / 20.0, 0.05)
-    virial = np.zeros((3, 3))
-    facc = np.zeros(2)
-    iacc = np.zeros(4, dtype=np.int64)
-    target = 0.5 * collisions_per_particle * N
-    pi = pj = ns = nb = e8
-    valid = False
-    t_build = 0.0
-    t = 0.0
-    chunk = 50
-    while iacc[0] < target:
-        flag, done, t_build, pi, pj, ns, nb = run_steps(
-            x, v, disp, pref, q, count, pi, pj, ns, nb, valid, t_build, t, dt, chunk, float(L), 0.0, 1.0,
-            1.0, effective_skin(float(L), float(skin)), virial, facc, iacc, np.zeros(0), np.zeros((0, 2), dtype=np.int64), 0.0)
-        if flag != 0:
-            raise RuntimeError(f"melting failed with engine flag {flag}")
-        valid = True
-        t += chunk * dt
-    return x
+def needs_melting(phi):
+    """Whether :func:`initial_positions` returns a lattice subset that the caller must melt. [-]"""
+    return phi > RSA_PHI_MAX
 
 
 def initial_positions(N, L, phi, rng):
-    """Non-overlapping wrapped positions of ``N`` spheres in ``[0, L)^3`` (module docstring). [a]"""
+    """Non-overlapping wrapped positions of ``N`` spheres in ``[0, L)^3`` (module docstring). [a]
+
+    Above ``RSA_PHI_MAX`` (:func:`needs_melting`) these are lattice sites, still to be melted
+    by the engine (``sheardiff.sim.engine.melt``).
+    """
     if phi <= RSA_PHI_MAX:
         return random_sequential_addition(N, L, rng)
     sites, spacing = lattice_sites(L)
     if len(sites) < N:
         raise RuntimeError(f"no lattice with spacing >= 2a holds {N} spheres in L = {L}")
     pick = rng.choice(len(sites), size=N, replace=False)
-    x = sites[np.sort(pick)]
-    return melt(x, L, rng)
+    return sites[np.sort(pick)]
 
 
 def initial_velocities(x, shear_rate, T0, rng):

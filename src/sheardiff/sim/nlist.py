@@ -1,0 +1,484 @@
+"""Per-particle neighbour lists in the frozen shear frame, kept complete by shell events.
+
+Frozen frame. A global rebuild at time ``t_b`` fixes the reference strain; ``s = gamma (t - t_b)``
+is the strain since then and ``S(s) = I + s e1 e2^T`` the affine shear map. Mapped back by
+``S(s)^-1`` the Lees-Edwards images form a FIXED triclinic lattice: the image vector
+``(delta(t), L, 0)`` becomes ``(delta(t) - s L, L, 0) = (delta_b, L, 0) mod L e1`` with
+``delta_b = delta(t_b)``, so minimum images in the frozen frame are taken with ``delta_b`` at all
+times (:func:`.box.min_image`).
+
+Reference points. Particle ``i`` is (re)listed at some time ``t1`` (strain ``s1``): its reference
+point is ``Yhat_i = S(s1)^-1 X_i(t1)`` (any image of the position), and its excursion is
+
+    e_i(t) = X_i(t) - S(s) Yhat_i = X_i(t) - X_i(t1) - (s - s1) X2_i(t1) e1
+           = (P_i(t) - P_i(t1)) + gamma (int_{t1}^t (P2_i - P2_i(t1)) dt') e1,
+
+``P`` the peculiar displacement (``State.disp``), so ``e_i(t1) = 0`` and ``e_i`` is the old
+pair-list excursion ``d_i`` restarted at ``t1``: the record keeps ``pref_i = P_i(t1)`` and
+``q_i = int_{t1}^t (P2_i - pref2_i) dt``. In free flight ``e_i`` moves on a straight line with
+the constant rate ``w_i = C_i + gamma (P2_i - pref2_i) e1 = v_i - gamma X2_i(t1) e1``. Exactly,
+
+    r_ij(t) = S(s) (Yhat_i - Yhat_j) + e_i(t) - e_j(t)     (matching images).
+
+Criterion. ``|S r| >= sigma_min(s) |r|`` (:func:`.cells.sigma_min`, decreasing in ``|s|``), so
+contact ``|r_ij| = 2a`` needs ``|Yhat_i - Yhat_j| <= (2a + |e_i| + |e_j|) / sigma_min(s)``. With a
+strain horizon ``s_max`` and a shell radius ``delta_shell``, ``j`` is listed as a neighbour of
+``i`` iff ``|Yhat_i - Yhat_j| < R = (2a + 2 delta_shell) / sigma_min(s_max)`` (minimum image); a
+pair not listed cannot touch while ``|e_i|, |e_j| <= delta_shell`` and ``0 <= s <= s_max``.
+
+Shell events. The engine keeps ``|e_i| <= delta_shell`` exactly: ``|e_i(t)| = delta_shell`` is a
+quadratic in ``t`` (:func:`shell_time`) whose root is an event of the in-step calendar; at that
+instant ``i`` is re-listed (:func:`relist`): a new ``Yhat_i`` (``e_i = 0``), ``i`` removed from
+its old neighbours' lists, its new neighbours found from a cell list over the ``Yhat`` (cells of
+side ``>= R`` in the frozen box, 27-cell stencil, the row across the x2 boundary shifted by
+``delta_b``) and entered in both lists. The strain horizon is kept by a global rebuild
+(:func:`rebuild`: new ``t_b``, every particle listed afresh, optional spatial sort) before the
+strain since ``t_b`` would pass ``s_max`` (the engine cuts a drift there if needed).
+
+Capacity. ``nbr`` has a fixed number of columns; a list that would overflow is reported
+(:data:`LIST_OVERFLOW`) before anything is written, the caller enlarges the record
+(:func:`grow`) and commits again: a pair is never dropped.
+
+Roundoff: the radius is computed with ``delta_shell (1 + 1e-9) + 1e-12`` and ``s_max (1 + 1e-9)``,
+far above the ~1e-13 a roundoff of the accumulated ``x, P, q`` and of the event times.
+"""
+from __future__ import annotations
+
+import enum
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from sheardiff._jit import JIT_FLAGS
+from sheardiff.sim.box import min_image
+from sheardiff.sim.cells import _bin, build_pair_list, sigma_min
+
+#: Shell radius bounds: ``delta_shell = clip(mean free path, SHELL_MIN, SHELL_MAX)``. [a]
+SHELL_MIN = 0.25
+SHELL_MAX = 1.0
+#: Strain horizon between global rebuilds in shear. [-]
+S_MAX = 0.4
+#: First guess of the neighbour capacity per particle (grown on overflow). [-]
+INITIAL_CAPACITY = 16
+
+
+class ListStatus(enum.IntFlag):
+    """Status of a neighbour-list operation (bit flags)."""
+
+    OK = 0
+    OVERFLOW = 1  # a row would exceed the capacity: enlarge (grow) and commit again
+
+
+LIST_OK = int(ListStatus.OK)
+LIST_OVERFLOW = int(ListStatus.OVERFLOW)
+
+
+class ShellGeometry(NamedTuple):
+    """Parameters of the list criterion (module docstring).
+
+    radius : list radius ``R`` in the frozen frame. [a]
+    delta_shell : largest excursion ``|e_i|`` before a shell event. [a]
+    s_max : strain horizon between global rebuilds (``inf`` without shear). [-]
+    n_cells : cells per side of the frozen-frame cell list (side ``L/n >= R``). [-]
+    """
+
+    radius: float
+    delta_shell: float
+    s_max: float
+    n_cells: int
+
+
+class NeighbourList(NamedTuple):
+    """Per-particle neighbour lists with their reference points (all arrays; numba record).
+
+    yhat : reference points ``Yhat_i`` wrapped into the frozen box, (N, 3). [a]
+    pref : peculiar displacement at the last listing ``P_i(t1)``, (N, 3). [a]
+    q : ``int_{t1}^t (P2_i - pref2_i) dt``, (N,). [a time]
+    nbr : neighbours of i in ``nbr[i, :nn[i]]`` (symmetric), (N, capacity). [-]
+    nn : neighbour counts, (N,). [-]
+    cell_of : frozen-frame cell of ``yhat_i``, (N,). [-]
+    head, nxt, prv : doubly linked particle lists of the cells, (n_cells^3,), (N,), (N,). [-]
+    t_b : global reference time, (1,). [1/gamma]
+    delta_b : Lees-Edwards offset at ``t_b``, (1,). [a]
+    valid : 1 when the lists are complete for the current state, (1,). [-]
+    n_relist : shell events since the last global rebuild, (1,). [-]
+    """
+
+    yhat: np.ndarray
+    pref: np.ndarray
+    q: np.ndarray
+    nbr: np.ndarray
+    nn: np.ndarray
+    cell_of: np.ndarray
+    head: np.ndarray
+    nxt: np.ndarray
+    prv: np.ndarray
+    t_b: np.ndarray
+    delta_b: np.ndarray
+    valid: np.ndarray
+    n_relist: np.ndarray
+
+
+def empty_list(N: int, nc: int, capacity: int | None = None) -> NeighbourList:
+    """An invalid (to be rebuilt) list for ``N`` particles and ``nc^3`` cells (capacity default
+    :data:`INITIAL_CAPACITY`)."""
+    capacity = INITIAL_CAPACITY if capacity is None else int(capacity)
+    return NeighbourList(np.zeros((N, 3)), np.zeros((N, 3)), np.zeros(N), np.zeros((N, capacity), dtype=np.int64),
+                         np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64), -np.ones(nc**3, dtype=np.int64),
+                         -np.ones(N, dtype=np.int64), -np.ones(N, dtype=np.int64), np.zeros(1), np.zeros(1),
+                         np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
+
+
+def copy_list(nl: NeighbourList) -> NeighbourList:
+    """Deep copy (every array copied)."""
+    return NeighbourList(*(a.copy() for a in nl))
+
+
+def _g0_cs(phi: float) -> float:
+    return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
+
+
+def shell_geometry(L: float, phi: float, gamma: float) -> ShellGeometry:
+    """Choose ``delta_shell``, ``s_max`` and ``R`` for a box ``L`` at volume fraction ``phi``. [a, -]
+
+    ``delta_shell`` is about the Enskog mean free path ``a / (6 sqrt(2) phi g0_CS)`` clipped to
+    ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path relists at every flight,
+    a thicker one costs neighbours), ``s_max = S_MAX`` in shear. When ``R`` would exceed ``L/3``
+    (fewer than three cells) ``R = L/3`` and the shell and horizon shrink in proportion.
+    """
+    lam = 1.0 / (6.0 * math.sqrt(2.0) * phi * _g0_cs(phi))
+    delta = min(max(lam, SHELL_MIN), SHELL_MAX)
+    s_max = S_MAX if gamma > 0 else math.inf
+    sig = float(sigma_min(s_max)) if gamma > 0 else 1.0
+    R = (2.0 + 2.0 * delta) / sig
+    R_cap = (L / 3.0) * (1.0 - 1e-6)
+    if R > R_cap:
+        # shrink the shell in proportion to the room R - 2a left, then the horizon to match
+        delta *= (R_cap - 2.0) / (R - 2.0)
+        R = R_cap
+        if gamma > 0:
+            sig = (2.0 + 2.0 * delta) / R
+            s_max = (1.0 - sig * sig) / sig  # inverse of sigma_min
+    if not delta > 0:
+        raise ValueError(f"box L = {L} too small for a neighbour list (R = {R})")
+    # radius used for listing: with the roundoff margins of the module docstring
+    s_lim = s_max * (1.0 + 1e-9) if gamma > 0 else 0.0
+    R_list = (2.0 + 2.0 * (delta * (1.0 + 1e-9) + 1e-12)) / float(sigma_min(s_lim))
+    nc = int(math.floor(L / R_list))
+    if nc < 3 or L / nc < R_list:
+        raise ValueError(f"box L = {L} too small for three neighbour-list cells of side {R_list}")
+    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc))
+
+
+# ---------------------------------------------------------------- excursion and shell time
+@njit(inline="always", **JIT_FLAGS)
+def excursion(x, v, disp, pref, q, i, gamma):
+    """``(e_i, w_i)`` of particle ``i`` at its local time: excursion and its free-flight rate. [a, a/time]"""
+    dp2 = disp[i, 1] - pref[i, 1]
+    e1 = disp[i, 0] - pref[i, 0] + gamma * q[i]
+    e3 = disp[i, 2] - pref[i, 2]
+    w1 = v[i, 0] - gamma * x[i, 1] + gamma * dp2
+    return e1, dp2, e3, w1, v[i, 1], v[i, 2]
+
+
+@njit(inline="always", **JIT_FLAGS)
+def shell_time(x, v, disp, pref, q, i, gamma, delta_shell):
+    """Time from particle ``i``'s local time until ``|e_i + w_i tau| = delta_shell``; ``inf`` if never. [time]
+
+    Stable root of ``w^2 tau^2 + 2 (e.w) tau + e^2 - delta^2 = 0``; 0 when already on or outside
+    the shell (roundoff).
+    """
+    e1, e2, e3, w1, w2, w3 = excursion(x, v, disp, pref, q, i, gamma)
+    c = e1 * e1 + e2 * e2 + e3 * e3 - delta_shell * delta_shell
+    if c >= 0.0:
+        return 0.0
+    a = w1 * w1 + w2 * w2 + w3 * w3
+    if a == 0.0:
+        return np.inf
+    b = e1 * w1 + e2 * w2 + e3 * w3
+    sq = math.sqrt(b * b - a * c)
+    if b > 0.0:
+        return -c / (b + sq)
+    return (sq - b) / a
+
+
+# ---------------------------------------------------------------- frozen-frame cells
+@njit(inline="always", **JIT_FLAGS)
+def frozen_point(x1, x2, x3, s, delta_b, L):
+    """``S(s)^-1 x`` wrapped into the frozen box (image vectors ``(delta_b, L, 0)``, ``L e1``, ``L e3``). [a]"""
+    y1 = x1 - s * x2
+    y2 = x2
+    y3 = x3
+    k2 = math.floor(y2 / L)
+    y2 -= k2 * L
+    y1 -= k2 * delta_b
+    y1 -= math.floor(y1 / L) * L
+    y3 -= math.floor(y3 / L) * L
+    return y1, y2, y3
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _cell_index(y1, y2, y3, w, nc):
+    return (_bin(y1, w, nc) * nc + _bin(y2, w, nc)) * nc + _bin(y3, w, nc)
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _cell_insert(nl, i, c):
+    h = nl.head[c]
+    nl.nxt[i] = h
+    nl.prv[i] = -1
+    if h >= 0:
+        nl.prv[h] = i
+    nl.head[c] = i
+    nl.cell_of[i] = c
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _cell_remove(nl, i):
+    c = nl.cell_of[i]
+    a = nl.prv[i]
+    b = nl.nxt[i]
+    if a >= 0:
+        nl.nxt[a] = b
+    else:
+        nl.head[c] = b
+    if b >= 0:
+        nl.prv[b] = a
+
+
+@njit(**JIT_FLAGS)
+def neighbours_of(nl, i, L, R, nc, cand):
+    """Particles ``j != i`` with ``|Yhat_i - Yhat_j| < R`` (frozen-frame minimum image), written to
+    ``cand``; returns their number (``cand`` must hold N entries). [-]
+
+    27-cell stencil; across the x2 boundary the x1 cells are centred on ``Yhat_i1 -+ delta_b``.
+    """
+    w = L / nc
+    delta_b = nl.delta_b[0]
+    y1 = nl.yhat[i, 0]
+    y2 = nl.yhat[i, 1]
+    y3 = nl.yhat[i, 2]
+    cy = _bin(y2, w, nc)
+    cz = _bin(y3, w, nc)
+    R2 = R * R
+    m = 0
+    for dy in range(-1, 2):
+        ry = cy + dy
+        u = y1
+        if ry >= nc:
+            ry -= nc
+            u = y1 - delta_b
+        elif ry < 0:
+            ry += nc
+            u = y1 + delta_b
+        u -= math.floor(u / L) * L
+        cx = _bin(u, w, nc)
+        for dx in range(-1, 2):
+            rx = cx + dx
+            if rx >= nc:
+                rx -= nc
+            elif rx < 0:
+                rx += nc
+            for dz in range(-1, 2):
+                rz = cz + dz
+                if rz >= nc:
+                    rz -= nc
+                elif rz < 0:
+                    rz += nc
+                j = nl.head[(rx * nc + ry) * nc + rz]
+                while j >= 0:
+                    if j != i:
+                        r1, r2, r3, k2 = min_image(y1 - nl.yhat[j, 0], y2 - nl.yhat[j, 1], y3 - nl.yhat[j, 2],
+                                                   delta_b, L)
+                        if r1 * r1 + r2 * r2 + r3 * r3 < R2:
+                            cand[m] = j
+                            m += 1
+                    j = nl.nxt[j]
+    return m
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _drop(nl, j, i):
+    """Remove ``i`` from the row of ``j`` (order not kept)."""
+    n = nl.nn[j]
+    for k in range(n):
+        if nl.nbr[j, k] == i:
+            nl.nbr[j, k] = nl.nbr[j, n - 1]
+            nl.nn[j] = n - 1
+            return
+
+
+@njit(**JIT_FLAGS)
+def detach(nl, i):
+    """Remove ``i`` from the rows of all its neighbours and empty its own row."""
+    for k in range(nl.nn[i]):
+        _drop(nl, nl.nbr[i, k], i)
+    nl.nn[i] = 0
+
+
+@njit(**JIT_FLAGS)
+def attach(nl, i, cand, m):
+    """Enter the ``m`` neighbours ``cand[:m]`` of ``i`` (whose row is empty) in both rows.
+
+    Returns ``LIST_OVERFLOW`` (and writes nothing) when a row would exceed the capacity.
+    """
+    cap = nl.nbr.shape[1]
+    if m > cap:
+        return LIST_OVERFLOW
+    for k in range(m):
+        if nl.nn[cand[k]] >= cap:
+            return LIST_OVERFLOW
+    for k in range(m):
+        j = cand[k]
+        nl.nbr[i, k] = j
+        nl.nbr[j, nl.nn[j]] = i
+        nl.nn[j] += 1
+    nl.nn[i] = m
+    return LIST_OK
+
+
+@njit(**JIT_FLAGS)
+def grow(nl, need):
+    """The same list with capacity ``max(need, 2 * capacity)`` (contents copied)."""
+    N = nl.nbr.shape[0]
+    cap = max(need, 2 * nl.nbr.shape[1])
+    nbr = np.zeros((N, cap), dtype=np.int64)
+    for i in range(N):
+        for k in range(nl.nn[i]):
+            nbr[i, k] = nl.nbr[i, k]
+    return NeighbourList(nl.yhat, nl.pref, nl.q, nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv, nl.t_b,
+                         nl.delta_b, nl.valid, nl.n_relist)
+
+
+@njit(**JIT_FLAGS)
+def relist(nl, x, disp, i, s, L, R, nc, cand):
+    """Shell event of particle ``i`` at strain ``s`` since ``t_b`` (``x_i``, ``P_i`` at that instant).
+
+    New reference point ``Yhat_i = S(s)^-1 x_i`` and ``e_i = 0``; ``i`` leaves its old neighbours'
+    rows and enters those of its new neighbours. Returns the (possibly grown) list and the number
+    of overflows that were handled by growing it.
+    """
+    detach(nl, i)
+    y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, nl.delta_b[0], L)
+    nl.yhat[i, 0] = y1
+    nl.yhat[i, 1] = y2
+    nl.yhat[i, 2] = y3
+    c = _cell_index(y1, y2, y3, L / nc, nc)
+    if c != nl.cell_of[i]:
+        _cell_remove(nl, i)
+        _cell_insert(nl, i, c)
+    for d in range(3):
+        nl.pref[i, d] = disp[i, d]
+    nl.q[i] = 0.0
+    m = neighbours_of(nl, i, L, R, nc, cand)
+    n_over = 0
+    while attach(nl, i, cand, m) == LIST_OVERFLOW:
+        need = m
+        for k in range(m):
+            need = max(need, nl.nn[cand[k]] + 1)
+        nl = grow(nl, need)
+        n_over += 1
+    nl.n_relist[0] += 1
+    return nl, n_over
+
+
+@njit(**JIT_FLAGS)
+def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
+    """Global rebuild at ``t_b`` (``x`` wrapped, strain 0): every ``Yhat_i = x_i``, ``e_i = 0``, all
+    rows from the pair list within ``R`` (:func:`.cells.build_pair_list`), the cells refilled.
+
+    Returns the (possibly grown) list and the number of overflows handled by growing it.
+    """
+    N = x.shape[0]
+    nl.t_b[0] = t_b
+    nl.delta_b[0] = delta_b
+    nl.head[:] = -1
+    w = L / nc
+    for i in range(N):
+        y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], 0.0, delta_b, L)
+        nl.yhat[i, 0] = y1
+        nl.yhat[i, 1] = y2
+        nl.yhat[i, 2] = y3
+        for d in range(3):
+            nl.pref[i, d] = disp[i, d]
+        nl.q[i] = 0.0
+        nl.nn[i] = 0
+    for i in range(N - 1, -1, -1):  # so that every cell lists its particles in index order
+        _cell_insert(nl, i, _cell_index(nl.yhat[i, 0], nl.yhat[i, 1], nl.yhat[i, 2], w, nc))
+    pi, pj = build_pair_list(nl.yhat, L, delta_b, R)
+    deg = np.zeros(N, dtype=np.int64)
+    for p in range(pi.shape[0]):
+        deg[pi[p]] += 1
+        deg[pj[p]] += 1
+    need = 0
+    for i in range(N):
+        need = max(need, deg[i])
+    n_over = 0
+    if need > nl.nbr.shape[1]:
+        nl = grow(nl, need + need // 4 + 1)
+        n_over = 1
+    for p in range(pi.shape[0]):
+        a = pi[p]
+        b = pj[p]
+        nl.nbr[a, nl.nn[a]] = b
+        nl.nn[a] += 1
+        nl.nbr[b, nl.nn[b]] = a
+        nl.nn[b] += 1
+    nl.valid[0] = 1
+    nl.n_relist[0] = 0
+    return nl, n_over
+
+
+@njit(**JIT_FLAGS)
+def sort_order(x, L, nc):
+    """Permutation putting particles in cell order (cells of side ``L/nc``, x1 slowest), stable. [-]"""
+    N = x.shape[0]
+    w = L / nc
+    cnt = np.zeros(nc * nc * nc + 1, dtype=np.int64)
+    cell = np.empty(N, dtype=np.int64)
+    for i in range(N):
+        c = _cell_index(x[i, 0], x[i, 1], x[i, 2], w, nc)
+        cell[i] = c
+        cnt[c + 1] += 1
+    for c in range(nc * nc * nc):
+        cnt[c + 1] += cnt[c]
+    order = np.empty(N, dtype=np.int64)
+    for i in range(N):
+        order[cnt[cell[i]]] = i
+        cnt[cell[i]] += 1
+    return order
+
+
+def unlisted_contact_margin(x, disp, nl: NeighbourList, time: float, gamma: float, L: float, geom: ShellGeometry):
+    """Brute-force check of the criterion (numpy, O(N^2); tests): returns
+    ``(max_i |e_i| / delta_shell, min over unlisted pairs of |r_ij| - 2a, max identity error)``.
+
+    ``|r_ij|`` is the true sheared minimum-image distance at ``time``; the identity error is
+    ``max |r_ij - S(s)(Yhat_i - Yhat_j) - e_i + e_j|`` over the pairs closer than ``R``.
+    """
+    from sheardiff.sim.box import le_offset, min_image_array
+
+    N = x.shape[0]
+    s = gamma * (time - float(nl.t_b[0]))
+    e = disp - nl.pref
+    e[:, 0] += gamma * nl.q
+    e_max = float(np.sqrt((e**2).sum(1)).max()) / geom.delta_shell
+    iu, ju = np.triu_indices(N, 1)
+    r, _ = min_image_array(x[iu] - x[ju], le_offset(gamma * time, L), L)
+    dist = np.sqrt((r**2).sum(1))
+    listed = np.zeros(len(iu), dtype=bool)
+    pos = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(iu, ju))}
+    for i in range(N):
+        for j in nl.nbr[i, : nl.nn[i]]:
+            a, b = (i, int(j)) if i < j else (int(j), i)
+            listed[pos[(a, b)]] = True
+    margin = float((dist[~listed] - 2.0).min()) if (~listed).any() else math.inf
+    rho, _ = min_image_array(nl.yhat[iu] - nl.yhat[ju], float(nl.delta_b[0]), L)
+    near = np.sqrt((rho**2).sum(1)) < geom.radius
+    Srho = rho.copy()
+    Srho[:, 0] += s * rho[:, 1]
+    pred = Srho + e[iu] - e[ju]
+    err = float(np.abs(pred[near] - r[near]).max()) if near.any() else 0.0
+    return e_max, margin, err

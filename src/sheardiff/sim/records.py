@@ -1,0 +1,108 @@
+"""Named records passed to the engine kernel (numba-compatible ``NamedTuple`` of arrays/scalars).
+
+Only :func:`sheardiff.sim.engine.advance` builds them and calls the kernel; the neighbour-list
+record lives in :mod:`.nlist`. Scalars that the kernel updates are one-element arrays (a
+``NamedTuple`` is immutable, its arrays are not).
+"""
+from __future__ import annotations
+
+import enum
+from typing import NamedTuple
+
+import numpy as np
+
+
+class EngineFlag(enum.IntFlag):
+    """Kernel status (bit mask); ``OK`` = success."""
+
+    OK = 0
+    OVERLAP = 2  # an overlap above collide.OVERLAP_TOL was seen
+    RUNAWAY = 4  # more than MAX_EVENTS_PER_PARTICLE * N events in one drift
+
+
+FLAG_OK = int(EngineFlag.OK)
+FLAG_OVERLAP = int(EngineFlag.OVERLAP)
+FLAG_RUNAWAY = int(EngineFlag.RUNAWAY)
+
+
+class Particles(NamedTuple):
+    """Particle arrays in the kernel's (spatially sorted) order.
+
+    x : positions, wrapped between steps, unwrapped inside a drift, (N, 3). [a]
+    v : lab-frame velocities, (N, 3). [gamma a]
+    disp : peculiar displacement ``P = int C dt``, (N, 3). [a]
+    perm : original particle index of each row, (N,). [-]
+    count : per-particle event counters (stale-event test of the calendar), (N,). [-]
+    tl : local time of ``x`` inside the current drift (0 outside), (N,). [1/gamma]
+    """
+
+    x: np.ndarray
+    v: np.ndarray
+    disp: np.ndarray
+    perm: np.ndarray
+    count: np.ndarray
+    tl: np.ndarray
+
+
+class KernelConfig(NamedTuple):
+    """Constants of one kernel call.
+
+    L : box side. [a]; gamma : shear rate. [1/time]; e : restitution. [-]
+    tau_inv : ``1/tau_p`` (0 = no drag). [1/time]; decay_half : ``exp(-dt/(2 tau_p))``. [-]
+    dt : time step. [time]
+    radius, delta_shell, s_max, n_cells : neighbour-list geometry (:class:`.nlist.ShellGeometry`).
+    max_events_per_particle : runaway guard, events per particle in one drift. [-]
+    sort : spatially sort the particles at every global rebuild. [-]
+    resort_relists : with no shear, force a global rebuild (and sort) at a step start after this
+        many shell events per particle (0 = never). [-]
+    """
+
+    L: float
+    gamma: float
+    e: float
+    tau_inv: float
+    decay_half: float
+    dt: float
+    radius: float
+    delta_shell: float
+    s_max: float
+    n_cells: int
+    max_events_per_particle: int
+    sort: bool
+    resort_relists: float
+
+
+class Accumulators(NamedTuple):
+    """Running totals of a run (updated in place by the kernel).
+
+    virial : ``sum_coll r_AB,i dp_A,j``, (3, 3). [m a^2 gamma]
+    energy_loss : collisional kinetic-energy loss, (1,). [m (gamma a)^2]
+    max_overlap : largest ``2a - |r|`` seen, (1,). [a]
+    n_collisions, n_rebuilds, n_shell, n_subdrifts, n_overflows : counters, (1,) each: collisions,
+        global list rebuilds, shell events, drifts cut short (strain horizon), neighbour-capacity
+        overflows handled by growing the list. [-]
+    """
+
+    virial: np.ndarray
+    energy_loss: np.ndarray
+    max_overlap: np.ndarray
+    n_collisions: np.ndarray
+    n_rebuilds: np.ndarray
+    n_shell: np.ndarray
+    n_subdrifts: np.ndarray
+    n_overflows: np.ndarray
+
+
+class EventLog(NamedTuple):
+    """Optional collision log (capacity 0 = off): absolute times, original indices, count.
+
+    t : (capacity,). [1/gamma]; ij : (capacity, 2). [-]; n : entries written, (1,). [-]
+    """
+
+    t: np.ndarray
+    ij: np.ndarray
+    n: np.ndarray
+
+
+def new_log(capacity: int) -> EventLog:
+    return EventLog(np.zeros(capacity), np.zeros((capacity, 2), dtype=np.int64), np.zeros(1, dtype=np.int64))

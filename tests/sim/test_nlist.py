@@ -1,0 +1,168 @@
+"""Per-particle neighbour lists in the frozen shear frame: criterion, shell times, relisting,
+capacity overflow, and the criterion checked by brute force over sheared runs."""
+import math
+
+import numpy as np
+import pytest
+
+from sheardiff.params import SimParams
+from sheardiff.sim import engine, nlist
+from sheardiff.sim.box import min_image_array
+from sheardiff.sim.cells import sigma_min
+from sheardiff.sim.seed import random_sequential_addition
+
+
+def _brute_rows(yhat, delta_b, L, R):
+    """Neighbour sets of every particle within R in the frozen frame (O(N^2) numpy)."""
+    N = len(yhat)
+    rows = []
+    for i in range(N):
+        r, _ = min_image_array(yhat[i] - yhat, delta_b, L)
+        d = np.sqrt((r**2).sum(1))
+        d[i] = np.inf
+        rows.append(set(np.nonzero(d < R)[0].tolist()))
+    return rows
+
+
+def _rows(nl):
+    return [set(nl.nbr[i, : nl.nn[i]].tolist()) for i in range(len(nl.nn))]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_shell_criterion_never_misses_a_contact(seed):
+    """Pairs farther apart than R in the frozen frame, moved by the affine shear over s <= s_max
+    plus adversarial excursions |e_i| = delta_shell along their sheared separation, never touch."""
+    rng = np.random.default_rng(seed)
+    L = 12.0
+    geom = nlist.shell_geometry(L, 0.2, 1.0)
+    y = rng.random((300, 3)) * L
+    delta_b = rng.random() * L
+    iu, ju = np.triu_indices(len(y), 1)
+    rho, _ = min_image_array(y[iu] - y[ju], delta_b, L)
+    far = np.sqrt((rho**2).sum(1)) >= geom.radius
+    for s in (0.0, 0.5 * geom.s_max, geom.s_max):
+        Sr = rho[far].copy()
+        Sr[:, 0] += s * rho[far, 1]
+        u = Sr / np.linalg.norm(Sr, axis=1)[:, None]
+        r = Sr - 2.0 * geom.delta_shell * u  # e_i - e_j = -2 delta u: straight towards each other
+        assert np.linalg.norm(r, axis=1).min() > 2.0
+    assert geom.radius >= (2.0 + 2.0 * geom.delta_shell) / sigma_min(geom.s_max)
+
+
+def test_shell_time_is_the_first_crossing_of_the_shell():
+    rng = np.random.default_rng(3)
+    gamma, delta = 1.0, 0.4
+    for _ in range(200):
+        x = rng.normal(size=(1, 3))
+        v = rng.normal(size=(1, 3))
+        disp = rng.normal(size=(1, 3)) * 0.1
+        pref = np.zeros((1, 3))
+        q = rng.normal(size=1) * 0.05
+        e1, e2, e3, w1, w2, w3 = nlist.excursion(x, v, disp, pref, q, 0, gamma)
+        e, w = np.array([e1, e2, e3]), np.array([w1, w2, w3])
+        tau = nlist.shell_time(x, v, disp, pref, q, 0, gamma, delta)
+        if np.linalg.norm(e) >= delta:
+            assert tau == 0.0
+            continue
+        np.testing.assert_allclose(np.linalg.norm(e + w * tau), delta, rtol=1e-12)
+        ts = np.linspace(0.0, tau, 64)[:-1]
+        assert np.all(np.linalg.norm(e[None] + w[None] * ts[:, None], axis=1) < delta)
+
+
+def _fresh_list(seed, L=14.0, N=200, capacity=None):
+    rng = np.random.default_rng(seed)
+    geom = nlist.shell_geometry(L, 0.3, 1.0)
+    x = random_sequential_addition(N, L, rng)
+    nl = nlist.empty_list(N, geom.n_cells, capacity)
+    delta_b = rng.random() * L
+    nl, n_over = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, geom.radius, geom.n_cells)
+    return rng, geom, x, nl, delta_b, n_over
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_global_rebuild_lists_the_brute_force_neighbours(seed):
+    rng, geom, x, nl, delta_b, n_over = _fresh_list(seed, capacity=2)
+    assert n_over == 1  # capacity 2 cannot hold the rows: detected and grown
+    assert _rows(nl) == _brute_rows(nl.yhat, delta_b, 14.0, geom.radius)
+    np.testing.assert_allclose(nl.yhat, x)  # strain 0: the reference points are the positions
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(seed):
+    """Shell events at random strains (particles moved anywhere, images included): the rows stay
+    symmetric and equal to the brute-force neighbours of the reference points; a row that would
+    overflow its capacity is detected and the list enlarged, never truncated."""
+    L = 14.0
+    rng, geom, x, nl, delta_b, _ = _fresh_list(seed, L=L)
+    full = int(nl.nn.max())
+    nl = nlist.NeighbourList(*(a for a in nl[:3]), nl.nbr[:, :full].copy(), *(a for a in nl[4:]))
+    N = len(x)
+    disp = rng.normal(size=(N, 3))
+    cand = np.empty(N, dtype=np.int64)
+    n_over_total = 0
+    for k in range(300):
+        i = int(rng.integers(N))
+        s = rng.random() * geom.s_max
+        if k % 3 == 0:  # onto another particle's reference point: a crowded row
+            j = int(rng.integers(N))
+            x[i] = nl.yhat[j] + rng.normal(size=3) * 0.3
+            x[i, 0] += s * x[i, 1]
+        else:
+            x[i] = rng.random(3) * 3 * L - L  # any image
+        nl, n_over = nlist.relist(nl, x, disp, i, s, L, geom.radius, geom.n_cells, cand)
+        n_over_total += n_over
+        np.testing.assert_array_equal(nl.pref[i], disp[i])
+        y = x[i].copy()
+        y[0] -= s * y[1]
+        r, _ = min_image_array((y - nl.yhat[i])[None], delta_b, L)
+        assert np.abs(r).max() < 1e-12  # Yhat_i is an image of S(s)^-1 x_i
+    assert n_over_total > 0 and nl.nbr.shape[1] > full
+    rows = _rows(nl)
+    assert rows == _brute_rows(nl.yhat, delta_b, L, geom.radius)
+    assert all(i in rows[j] for i in range(N) for j in rows[i])
+    # the cell lists still hold every particle once, in its cell
+    seen = []
+    for c in range(geom.n_cells**3):
+        j = nl.head[c]
+        while j >= 0:
+            assert nl.cell_of[j] == c
+            seen.append(j)
+            j = nl.nxt[j]
+    assert sorted(seen) == list(range(N))
+
+
+@pytest.mark.parametrize("dt,St,phi", [(0.01, 2.0, 0.3), (0.3, 10.0, 0.2), (0.7, 5.0, 0.35)])
+def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, phi):
+    """After every step of sheared runs (short and long steps): every excursion inside its shell,
+    the identity r_ij = S(s)(Yhat_i - Yhat_j) + e_i - e_j for all listed-radius pairs, and every
+    pair that is not listed well apart (no unlisted pair near contact)."""
+    p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2, skin=1.0)
+    s = engine.init(p)
+    s.dt = dt
+    worst_e, worst_margin, worst_err = 0.0, math.inf, 0.0
+    for _ in range(25):
+        s = engine.advance(s, p, 1)
+        x, disp = s.x[s.perm], s.disp[s.perm]
+        e_max, margin, err = nlist.unlisted_contact_margin(x, disp, s.nlist, s.time, p.shear_rate, p.L,
+                                                           s.list_geometry)
+        worst_e, worst_margin, worst_err = max(worst_e, e_max), min(worst_margin, margin), max(worst_err, err)
+    assert worst_e <= 1.0 + 1e-9
+    assert worst_err < 1e-9
+    assert worst_margin > 0.0
+    assert s.n_shell > p.N and s.n_collisions > p.N and s.max_overlap < 1e-9
+
+
+def test_spatial_sorting_keeps_the_public_particle_order(monkeypatch):
+    """The kernel reorders particles (perm is not the identity) but x, v, disp come back in the
+    original order: the same run without sorting gives the same arrays."""
+    p = SimParams(phi=0.2, St=5.0, L=12.0, T0=1.0, seed=6)
+    s0 = engine.init(p)
+    s0.dt = 0.05
+    a = engine.advance(s0, p, 12)
+    assert not np.array_equal(a.perm, np.arange(p.N))
+    monkeypatch.setattr(engine, "SORT", False)
+    b = engine.advance(s0, p, 12)
+    np.testing.assert_array_equal(b.perm, np.arange(p.N))
+    assert a.n_collisions == b.n_collisions > 0
+    for name in ("x", "v", "disp"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-9)
