@@ -119,7 +119,7 @@ def test_long_steps_are_cut_at_the_strain_horizon_into_exact_sub_drifts_that_mat
     s.dt = 0.9
     s0 = s
     s, n_events = _compare_steps(p, s, 4)
-    assert s.n_subdrifts - s0.n_subdrifts >= 4 and s.n_shell - s0.n_shell > 20 and n_events > 20
+    assert s.n_subdrifts - s0.n_subdrifts >= 4 and s.n_shell > s0.n_shell and n_events > 20
 
 
 @pytest.mark.parametrize("St,e,seed,dt", [(math.inf, 1.0, 3, 0.5), (10.0, 0.9, 4, 1.2)])

@@ -131,11 +131,17 @@ def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(se
     assert sorted(seen) == list(range(N))
 
 
-@pytest.mark.parametrize("dt,St,phi", [(0.01, 2.0, 0.3), (0.3, 10.0, 0.2), (0.7, 5.0, 0.35)])
-def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, phi):
-    """After every step of sheared runs (short and long steps): every excursion inside its shell,
-    the identity r_ij = S(s)(Yhat_i - Yhat_j) + e_i - e_j for all listed-radius pairs, and every
-    pair that is not listed well apart (no unlisted pair near contact)."""
+@pytest.mark.parametrize("dt,St,phi,shell", [(0.01, 2.0, 0.3, 0.3), (0.3, 10.0, 0.2, 0.3), (0.7, 5.0, 0.35, 0.2),
+                                             (0.3, 5.0, 0.3, None)])
+def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, phi, shell, monkeypatch):
+    """After every step of sheared runs (short and long steps, thin shells for many shell events
+    and the default geometry): every excursion inside its shell, the identity
+    r_ij = S(s)(Yhat_i - Yhat_j) + e_i - e_j for all listed-radius pairs, and every pair that is
+    not listed apart (no unlisted pair at contact)."""
+    if shell is not None:
+        monkeypatch.setattr(nlist, "SHELL_MIN", shell)
+        monkeypatch.setattr(nlist, "SHELL_MAX", shell)
+        monkeypatch.setattr(nlist, "S_MAX", 0.4)
     p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2, skin=1.0)
     s = engine.init(p)
     s.dt = dt
@@ -149,7 +155,7 @@ def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, p
     assert worst_e <= 1.0 + 1e-9
     assert worst_err < 1e-9
     assert worst_margin > 0.0
-    assert s.n_shell > p.N and s.n_collisions > p.N and s.max_overlap < 1e-9
+    assert s.n_shell > (p.N if shell is not None else 0) and s.n_collisions > p.N and s.max_overlap < 1e-9
 
 
 def test_spatial_sorting_keeps_the_public_particle_order(monkeypatch):

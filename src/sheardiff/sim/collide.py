@@ -17,6 +17,7 @@ neighbours, and stale events are recognised by per-particle event counters.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -32,8 +33,9 @@ CONTACT = 2.0
 #: Largest tolerated overlap ``2a - |r|``. [a]
 OVERLAP_TOL = 1e-9
 
-#: Marker of a shell event in the heap's second particle slot.
+#: Partner markers in the calendar: a shell event, no event in this drift.
 SHELL_EVENT = -1
+NO_EVENT = -2
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -80,85 +82,88 @@ def collide(vA, vB, k, g, e):
     return gk, 0.25 * (1.0 - e * e) * gk * gk
 
 
-# ---------------------------------------------------------------- binary heap of events
-@njit(inline="always", **JIT_FLAGS)
-def heap_push(ht, hev, n, t, a, b, ca, cb):
-    """Push event (t, a, b, ca, cb) onto a heap with free capacity; returns the new size."""
-    i = n
-    n += 1
-    while i > 0:
-        p = (i - 1) >> 1
-        if ht[p] <= t:
-            break
-        ht[i] = ht[p]
-        hev[i, 0] = hev[p, 0]
-        hev[i, 1] = hev[p, 1]
-        hev[i, 2] = hev[p, 2]
-        hev[i, 3] = hev[p, 3]
-        i = p
-    ht[i] = t
-    hev[i, 0] = a
-    hev[i, 1] = b
-    hev[i, 2] = ca
-    hev[i, 3] = cb
-    return n
+# ---------------------------------------------------------------- event calendar
+class Calendar(NamedTuple):
+    """One pending event per particle in an indexed binary min-heap (no stale entries).
+
+    t : time of particle i's earliest predicted event in the drift (``inf`` = none), (N,). [time]
+    partner : the other particle, or :data:`SHELL_EVENT` / :data:`NO_EVENT`, (N,). [-]
+    pcount : the partner's event counter when the event was predicted (stale test), (N,). [-]
+    heap : particle ids in heap order by ``t``, (N,); pos : position of each particle in it, (N,). [-]
+    """
+
+    t: np.ndarray
+    partner: np.ndarray
+    pcount: np.ndarray
+    heap: np.ndarray
+    pos: np.ndarray
 
 
 @njit(**JIT_FLAGS)
-def heap_grow(ht, hev, n):
-    """Copy the heap into storage of twice the capacity; returns (ht, hev)."""
-    cap = 2 * ht.shape[0] + 64
-    ht2 = np.empty(cap, dtype=np.float64)
-    hev2 = np.empty((cap, 4), dtype=np.int64)
-    ht2[:n] = ht[:n]
-    hev2[:n] = hev[:n]
-    return ht2, hev2
+def new_calendar(N):
+    """Calendar storage for ``N`` particles (filled by :func:`drift`)."""
+    return Calendar(np.full(N, np.inf), np.full(N, NO_EVENT, dtype=np.int64), np.zeros(N, dtype=np.int64),
+                    np.arange(N), np.arange(N))
 
 
 @njit(inline="always", **JIT_FLAGS)
-def heap_reserve(ht, hev, n, need):
-    """Storage with room for ``need`` events (grown outside the hot loops); returns (ht, hev)."""
-    while ht.shape[0] < need:
-        ht, hev = heap_grow(ht, hev, n)
-    return ht, hev
+def _sift_up(cal, k):
+    heap = cal.heap
+    i = heap[k]
+    ti = cal.t[i]
+    while k > 0:
+        up = (k - 1) >> 1
+        j = heap[up]
+        if cal.t[j] <= ti:
+            break
+        heap[k] = j
+        cal.pos[j] = k
+        k = up
+    heap[k] = i
+    cal.pos[i] = k
 
 
 @njit(inline="always", **JIT_FLAGS)
-def heap_pop(ht, hev, n):
-    """Remove the earliest event; returns (t, a, b, ca, cb, n)."""
-    t = ht[0]
-    a = hev[0, 0]
-    b = hev[0, 1]
-    ca = hev[0, 2]
-    cb = hev[0, 3]
-    n -= 1
-    if n > 0:
-        tl = ht[n]
-        l0 = hev[n, 0]
-        l1 = hev[n, 1]
-        l2 = hev[n, 2]
-        l3 = hev[n, 3]
-        i = 0
-        while True:
-            c = 2 * i + 1
-            if c >= n:
-                break
-            if c + 1 < n and ht[c + 1] < ht[c]:
-                c += 1
-            if ht[c] >= tl:
-                break
-            ht[i] = ht[c]
-            hev[i, 0] = hev[c, 0]
-            hev[i, 1] = hev[c, 1]
-            hev[i, 2] = hev[c, 2]
-            hev[i, 3] = hev[c, 3]
-            i = c
-        ht[i] = tl
-        hev[i, 0] = l0
-        hev[i, 1] = l1
-        hev[i, 2] = l2
-        hev[i, 3] = l3
-    return t, a, b, ca, cb, n
+def _sift_down(cal, k):
+    heap = cal.heap
+    n = heap.shape[0]
+    i = heap[k]
+    ti = cal.t[i]
+    while True:
+        c = 2 * k + 1
+        if c >= n:
+            break
+        if c + 1 < n and cal.t[heap[c + 1]] < cal.t[heap[c]]:
+            c += 1
+        j = heap[c]
+        if cal.t[j] >= ti:
+            break
+        heap[k] = j
+        cal.pos[j] = k
+        k = c
+    heap[k] = i
+    cal.pos[i] = k
+
+
+@njit(inline="always", **JIT_FLAGS)
+def calendar_update(cal, i):
+    """Restore the heap order after ``cal.t[i]`` changed. O(log N)."""
+    k = cal.pos[i]
+    if k > 0 and cal.t[cal.heap[(k - 1) >> 1]] > cal.t[i]:
+        _sift_up(cal, k)
+    else:
+        _sift_down(cal, k)
+
+
+@njit(**JIT_FLAGS)
+def calendar_heapify(cal):
+    """Build the heap over all particles from ``cal.t`` (Floyd, O(N))."""
+    n = cal.heap.shape[0]
+    for k in range(n):
+        cal.heap[k] = k
+        cal.pos[k] = k
+    for k in range(n // 2 - 1, -1, -1):
+        _sift_down(cal, k)
 
 
 # ---------------------------------------------------------------- drift with events
@@ -239,28 +244,33 @@ def _predict(x, v, tl, a, b, delta0, L, gamma, dt, ovmax):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _push_shell(p, nl, cfg, i, h, ht, hev, n):
-    """Schedule particle ``i``'s shell event if it falls inside the drift; returns the heap size."""
-    ts = p.tl[i] + shell_time(p.x, p.v, p.disp, nl.pref, nl.q, i, cfg.gamma, cfg.delta_shell)
-    if ts < h:
-        n = heap_push(ht, hev, n, ts, i, SHELL_EVENT, p.count[i], 0)
-    return n
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _push_partners(p, nl, cfg, a, skip, h, delta0, ht, hev, n, ovmax):
-    """Predict particle ``a`` against every list neighbour but ``skip``; returns (heap size, ovmax)."""
+def _schedule(p, nl, cfg, cal, a, skip, h, delta0, ovmax):
+    """Predict particle ``a``'s earliest event in the drift (collision with a list neighbour other
+    than ``skip``, or its shell event) into the calendar and restore the heap order; returns
+    ``ovmax``."""
+    best = p.tl[a] + shell_time(p.x, p.v, p.disp, nl.pref, nl.q, a, cfg.gamma, cfg.delta_shell)
+    who = SHELL_EVENT
     for k in range(nl.nn[a]):
         c = nl.nbr[a, k]
-        if c != skip:
-            tc, ovmax = _predict(p.x, p.v, p.tl, a, c, delta0, cfg.L, cfg.gamma, h, ovmax)
-            if tc < h:
-                n = heap_push(ht, hev, n, tc, a, c, p.count[a], p.count[c])
-    return n, ovmax
+        if c == skip:
+            continue
+        tc, ovmax = _predict(p.x, p.v, p.tl, a, c, delta0, cfg.L, cfg.gamma, h, ovmax)
+        if tc < best:
+            best = tc
+            who = c
+    if best < h:
+        cal.t[a] = best
+        cal.partner[a] = who
+        cal.pcount[a] = p.count[who] if who >= 0 else 0
+    else:
+        cal.t[a] = np.inf
+        cal.partner[a] = NO_EVENT
+    calendar_update(cal, a)
+    return ovmax
 
 
 @njit(**JIT_FLAGS)
-def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
+def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     """Straight-line drift of duration ``h`` with every collision and shell event processed exactly.
 
     p : particles (:class:`.records.Particles`), in place; ``p.tl`` all 0 on entry and on return.
@@ -271,7 +281,13 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
     h : drift duration. [time]
     t_abs0 : absolute time of the start of this drift. [time]
     t_mid : time from the start of this drift to the middle of the kick-drift-kick step. [time]
-    ht, hev : heap storage (reused, grown when needed); cand : work array of N indices.
+    cal : :class:`Calendar` storage (overwritten); cand : work array of N indices.
+
+    Calendar: every particle holds its earliest predicted event (collision with a list neighbour
+    or shell event) in an indexed heap; the earliest of all is processed. An event whose partner
+    has changed since the prediction (counter test) only makes its owner re-predict. After a
+    collision both partners re-predict, after a shell event the re-listed particle; since every
+    particle's entry is never later than its true next event, none is missed.
 
     Drag at a collision (second order with impulses): the half kicks give every particle the
     drag of half a step before and after its drift, but a pair colliding at time ``t_c`` of the
@@ -284,12 +300,11 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
     the plain rule on the drift velocities is used, so overlaps are impossible.
 
     Shell event of ``i`` (``|e_i| = delta_shell``): ``i`` is flown to the event, re-listed
-    (:func:`.nlist.relist`), its counter bumped (its pending events become stale) and its
-    collisions with the new neighbours and its next shell event are predicted.
+    (:func:`.nlist.relist`), its counter bumped and its next event predicted.
 
-    Cost: one pass over the neighbour rows at the start (only pairs in contact before ``h`` and
-    shell events before ``h`` enter the heap), a few predictions per event, one pass over the
-    particles at the end. Positions are left unwrapped; returns ``(flag, nl, ht, hev)``.
+    Cost: one pass over the neighbour rows at the start (every pair once), one re-prediction
+    (a pass over one row) and O(log N) heap work per event, one pass over the particles at the
+    end. Positions are left unwrapped; returns ``(flag, nl)``.
     """
     x = p.x
     v = p.v
@@ -303,45 +318,56 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
     delta0 = le_offset_at(gamma * t_abs0, L)
     s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0
-    n = 0
     ovmax = acc.max_overlap[0]
-    n_pairs = 0
-    for i in range(N):
-        n_pairs += nl.nn[i]
-    ht, hev = heap_reserve(ht, hev, 0, n_pairs // 2 + N + 64)
+    ct = cal.t
+    for a in range(N):
+        ct[a] = shell_time(x, v, p.disp, nl.pref, nl.q, a, gamma, cfg.delta_shell)
+        cal.partner[a] = SHELL_EVENT
     for a in range(N):
         for k in range(nl.nn[a]):
             b = nl.nbr[a, k]
             if b > a:
                 t, ovmax = _predict_start(x, v, a, b, delta0, L, gamma, h, ovmax)
-                if t < h:
-                    n = heap_push(ht, hev, n, t, a, b, count[a], count[b])
-        n = _push_shell(p, nl, cfg, a, h, ht, hev, n)
+                if t < ct[a]:
+                    ct[a] = t
+                    cal.partner[a] = b
+                if t < ct[b]:
+                    ct[b] = t
+                    cal.partner[b] = a
+    for a in range(N):
+        if ct[a] < h:
+            b = cal.partner[a]
+            cal.pcount[a] = count[b] if b >= 0 else 0
+        else:
+            ct[a] = np.inf
+            cal.partner[a] = NO_EVENT
+    calendar_heapify(cal)
     kvec = np.empty(3, dtype=np.float64)
     gvec = np.empty(3, dtype=np.float64)
     vA = np.empty(3, dtype=np.float64)
     vB = np.empty(3, dtype=np.float64)
     n_events = 0
     max_events = cfg.max_events_per_particle * N
-    while n > 0:
-        t, a, b, ca, cb, n = heap_pop(ht, hev, n)
+    while True:
+        a = cal.heap[0]
+        t = ct[a]
+        if not t < h:
+            break
+        b = cal.partner[a]
         if b == SHELL_EVENT:
-            if ca != count[a]:
-                continue
             _advance_to(x, v, p.disp, nl.pref, nl.q, tl, a, t, gamma)
             nl, n_over = relist(nl, x, p.disp, a, s0 + gamma * t, L, cfg.radius, cfg.n_cells, cand)
             acc.n_overflows[0] += n_over
             acc.n_shell[0] += 1
             count[a] += 1
-            ht, hev = heap_reserve(ht, hev, n, n + nl.nn[a] + 1)
-            n, ovmax = _push_partners(p, nl, cfg, a, -1, h, delta0, ht, hev, n, ovmax)
-            n = _push_shell(p, nl, cfg, a, h, ht, hev, n)
+            ovmax = _schedule(p, nl, cfg, cal, a, -1, h, delta0, ovmax)
             n_events += 1
             if n_events > 2 * max_events:
                 flag |= FLAG_RUNAWAY
                 break
             continue
-        if ca != count[a] or cb != count[b]:
+        if cal.pcount[a] != count[b]:  # the partner changed since the prediction
+            ovmax = _schedule(p, nl, cfg, cal, a, -1, h, delta0, ovmax)
             continue
         _advance_to(x, v, p.disp, nl.pref, nl.q, tl, a, t, gamma)
         _advance_to(x, v, p.disp, nl.pref, nl.q, tl, b, t, gamma)
@@ -355,7 +381,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
         # the pair approaches along its straight-line (drift) velocities: it must collide
         gk_drift = ((v[a, 0] - v[b, 0] - shift) * kvec[0] + (v[a, 1] - v[b, 1]) * kvec[1]
                     + (v[a, 2] - v[b, 2]) * kvec[2])
-        if gk_drift >= 0.0:
+        if gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
+            ovmax = _schedule(p, nl, cfg, cal, a, b, h, delta0, ovmax)
             continue
         corrected = False
         if tau_inv > 0.0:
@@ -417,15 +444,12 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, ht, hev, cand):
         if n_events > max_events:
             flag |= FLAG_RUNAWAY
             break
-        ht, hev = heap_reserve(ht, hev, n, n + nl.nn[a] + nl.nn[b] + 2)
-        n, ovmax = _push_partners(p, nl, cfg, a, -1, h, delta0, ht, hev, n, ovmax)
-        n, ovmax = _push_partners(p, nl, cfg, b, a, h, delta0, ht, hev, n, ovmax)
-        n = _push_shell(p, nl, cfg, a, h, ht, hev, n)
-        n = _push_shell(p, nl, cfg, b, h, ht, hev, n)
+        ovmax = _schedule(p, nl, cfg, cal, a, -1, h, delta0, ovmax)
+        ovmax = _schedule(p, nl, cfg, cal, b, -1, h, delta0, ovmax)
     for i in range(N):
         _fly(x, v, p.disp, nl.pref, nl.q, i, h - tl[i], gamma)
     tl[:] = 0.0
     acc.max_overlap[0] = ovmax
     if ovmax > OVERLAP_TOL:
         flag |= FLAG_OVERLAP
-    return flag, nl, ht, hev
+    return flag, nl

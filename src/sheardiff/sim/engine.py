@@ -45,7 +45,7 @@ from sheardiff.params import SimParams
 from sheardiff.sim import nlist as _nl
 from sheardiff.sim import seed as _seed
 from sheardiff.sim.box import le_offset, wrap_all, wrap_particle
-from sheardiff.sim.collide import OVERLAP_TOL, drift
+from sheardiff.sim.collide import OVERLAP_TOL, drift, new_calendar
 from sheardiff.sim.drag import half_kick, kick_decay, kick_particle
 from sheardiff.sim.nlist import rebuild, sort_order
 from sheardiff.sim.records import Accumulators, EngineFlag, KernelConfig, Particles, new_log
@@ -136,8 +136,7 @@ def run_steps(p, nl, cfg, acc, log, time0, n_steps):
     N = p.x.shape[0]
     dt = cfg.dt
     gamma = cfg.gamma
-    ht = np.empty(8 * N + 64, dtype=np.float64)
-    hev = np.empty((ht.shape[0], 4), dtype=np.int64)
+    cal = new_calendar(N)
     cand = np.empty(N, dtype=np.int64)
     horizon = cfg.s_max / gamma if gamma > 0.0 else np.inf
     for s in range(n_steps):
@@ -163,7 +162,7 @@ def run_steps(p, nl, cfg, acc, log, time0, n_steps):
             if left < rest:
                 h = left
                 last = False
-            flag, nl, ht, hev = drift(p, nl, cfg, acc, log, h, tseg, 0.5 * dt - done, ht, hev, cand)
+            flag, nl = drift(p, nl, cfg, acc, log, h, tseg, 0.5 * dt - done, cal, cand)
             if flag != 0:
                 return flag, s, nl
             if last:

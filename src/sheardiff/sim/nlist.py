@@ -56,10 +56,10 @@ from sheardiff.sim.box import min_image
 from sheardiff.sim.cells import _bin, build_pair_list, sigma_min
 
 #: Shell radius bounds: ``delta_shell = clip(mean free path, SHELL_MIN, SHELL_MAX)``. [a]
-SHELL_MIN = 0.25
-SHELL_MAX = 1.0
+SHELL_MIN = 0.8
+SHELL_MAX = 0.9
 #: Strain horizon between global rebuilds in shear. [-]
-S_MAX = 0.4
+S_MAX = 0.12
 #: First guess of the neighbour capacity per particle (grown on overflow). [-]
 INITIAL_CAPACITY = 16
 
@@ -143,12 +143,16 @@ def _g0_cs(phi: float) -> float:
 def shell_geometry(L: float, phi: float, gamma: float) -> ShellGeometry:
     """Choose ``delta_shell``, ``s_max`` and ``R`` for a box ``L`` at volume fraction ``phi``. [a, -]
 
-    ``delta_shell`` is about the Enskog mean free path ``a / (6 sqrt(2) phi g0_CS)`` clipped to
-    ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path relists at every flight,
-    a thicker one costs neighbours), ``s_max = S_MAX`` in shear. When ``R`` would exceed ``L/3``
-    (fewer than three cells) ``R = L/3`` and the shell and horizon shrink in proportion.
+    ``delta_shell`` is the Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2)
+    phi g0_CS)`` clipped to ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path
+    relists at every flight, a thicker one costs neighbours: ``phi R^3`` per particle), ``s_max =
+    S_MAX`` in shear. Measured (``benchmarks/engine_dt.py``, L = 48, dt = tau_p/10): at St 5,
+    phi 0.15 and St 10, phi 0.30 the cost per collision is lowest for ``delta_shell`` 0.8-1 a and
+    ``s_max`` 0.1-0.2; a longer horizon lets the shear term of ``e_i`` grow (more shell events)
+    and needs a larger ``R``. When ``R`` would exceed ``L/3`` (fewer than three cells)
+    ``R = L/3`` and the shell and horizon shrink in proportion.
     """
-    lam = 1.0 / (6.0 * math.sqrt(2.0) * phi * _g0_cs(phi))
+    lam = 1.0 / (3.0 * math.sqrt(2.0) * phi * _g0_cs(phi))
     delta = min(max(lam, SHELL_MIN), SHELL_MAX)
     s_max = S_MAX if gamma > 0 else math.inf
     sig = float(sigma_min(s_max)) if gamma > 0 else 1.0
@@ -248,7 +252,7 @@ def _cell_remove(nl, i):
         nl.prv[b] = a
 
 
-@njit(**JIT_FLAGS)
+@njit(inline="always", **JIT_FLAGS)
 def neighbours_of(nl, i, L, R, nc, cand):
     """Particles ``j != i`` with ``|Yhat_i - Yhat_j| < R`` (frozen-frame minimum image), written to
     ``cand``; returns their number (``cand`` must hold N entries). [-]
@@ -310,7 +314,7 @@ def _drop(nl, j, i):
             return
 
 
-@njit(**JIT_FLAGS)
+@njit(inline="always", **JIT_FLAGS)
 def detach(nl, i):
     """Remove ``i`` from the rows of all its neighbours and empty its own row."""
     for k in range(nl.nn[i]):
@@ -318,7 +322,7 @@ def detach(nl, i):
     nl.nn[i] = 0
 
 
-@njit(**JIT_FLAGS)
+@njit(inline="always", **JIT_FLAGS)
 def attach(nl, i, cand, m):
     """Enter the ``m`` neighbours ``cand[:m]`` of ``i`` (whose row is empty) in both rows.
 
