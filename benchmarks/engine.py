@@ -21,10 +21,12 @@ from sheardiff.params import SimParams
 from sheardiff.sim import engine
 
 
-def bench(St, phi=0.15, L=48.0, warm_strain=15.0, strain=3.0, seed=0, repeat=1):
+def bench(St, phi=0.15, L=48.0, warm_strain=15.0, strain=3.0, seed=0, repeat=1, dt=None):
     p = SimParams(phi=phi, St=St, L=L, seed=seed)
     t0 = time.perf_counter()
     s = engine.init(p)
+    if dt is not None:
+        s.dt = dt
     t_init = time.perf_counter() - t0
     engine.advance(s, p, 1)  # load compiled kernels
     n_warm = int(warm_strain / (p.shear_rate * s.dt))
@@ -45,7 +47,8 @@ def bench(St, phi=0.15, L=48.0, warm_strain=15.0, strain=3.0, seed=0, repeat=1):
                 steps_per_strain=1.0 / (p.shear_rate * s.dt), wall_per_strain=wall / strain,
                 rebuilds_per_step=(s1.n_rebuilds - s.n_rebuilds) / n,
                 subdrifts_per_step=(s1.n_subdrifts - s.n_subdrifts) / n,
-                pairs_per_particle=len(s1.pair_i) / p.N, max_overlap=s1.max_overlap)
+                shell_per_step=(s1.n_shell - s.n_shell) / n,
+                pairs_per_particle=float(s1.nlist.nn.mean()) / 2.0, max_overlap=s1.max_overlap)
 
 
 def main(argv=None):
@@ -60,7 +63,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     rows = [bench(St, a.phi, a.L, a.warm_strain, a.strain, repeat=a.repeat) for St in a.St]
     keys = ["St", "N", "dt", "T", "us_per_step", "psteps_per_s", "coll_per_s", "steps_per_strain",
-            "wall_per_strain", "rebuilds_per_step", "subdrifts_per_step", "pairs_per_particle",
+            "wall_per_strain", "rebuilds_per_step", "subdrifts_per_step", "shell_per_step", "pairs_per_particle",
             "coll_per_particle_per_strain", "warm_s", "max_overlap"]
     print(" | ".join(keys))
     for r in rows:

@@ -58,8 +58,11 @@ from sheardiff.sim.cells import _bin, build_pair_list, sigma_min
 #: Shell radius bounds: ``delta_shell = clip(mean free path, SHELL_MIN, SHELL_MAX)``. [a]
 SHELL_MIN = 0.8
 SHELL_MAX = 0.9
-#: Strain horizon between global rebuilds in shear. [-]
+#: Strain horizon between global rebuilds in shear: ``S_MAX`` at ``phi >= DENSE_PHI``, else
+#: ``S_MAX_DILUTE`` (fewer collisions per unit strain amortise each rebuild less). [-]
 S_MAX = 0.12
+S_MAX_DILUTE = 0.2
+DENSE_PHI = 0.2
 #: First guess of the neighbour capacity per particle (grown on overflow). [-]
 INITIAL_CAPACITY = 16
 
@@ -146,15 +149,16 @@ def shell_geometry(L: float, phi: float, gamma: float) -> ShellGeometry:
     ``delta_shell`` is the Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2)
     phi g0_CS)`` clipped to ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path
     relists at every flight, a thicker one costs neighbours: ``phi R^3`` per particle), ``s_max =
-    S_MAX`` in shear. Measured (``benchmarks/engine_dt.py``, L = 48, dt = tau_p/10): at St 5,
+    S_MAX`` in shear (``S_MAX_DILUTE`` below ``DENSE_PHI``). Measured (``benchmarks/engine_dt.py``, L = 48, dt = tau_p/10): at St 5,
     phi 0.15 and St 10, phi 0.30 the cost per collision is lowest for ``delta_shell`` 0.8-1 a and
-    ``s_max`` 0.1-0.2; a longer horizon lets the shear term of ``e_i`` grow (more shell events)
-    and needs a larger ``R``. When ``R`` would exceed ``L/3`` (fewer than three cells)
+    ``s_max`` 0.1-0.2 (0.1 where collisions are dense in strain, 0.2 where the rebuilds weigh
+    more); a longer horizon lets the shear term of ``e_i`` grow (more shell events) and needs a
+    larger ``R``. When ``R`` would exceed ``L/3`` (fewer than three cells)
     ``R = L/3`` and the shell and horizon shrink in proportion.
     """
     lam = 1.0 / (3.0 * math.sqrt(2.0) * phi * _g0_cs(phi))
     delta = min(max(lam, SHELL_MIN), SHELL_MAX)
-    s_max = S_MAX if gamma > 0 else math.inf
+    s_max = (S_MAX if phi >= DENSE_PHI else max(S_MAX, S_MAX_DILUTE)) if gamma > 0 else math.inf
     sig = float(sigma_min(s_max)) if gamma > 0 else 1.0
     R = (2.0 + 2.0 * delta) / sig
     R_cap = (L / 3.0) * (1.0 - 1e-6)
