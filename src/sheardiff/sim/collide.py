@@ -107,63 +107,61 @@ def new_calendar(N):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _sift_up(cal, k):
-    heap = cal.heap
+def _sift_up(ct, heap, pos, k):
     i = heap[k]
-    ti = cal.t[i]
+    ti = ct[i]
     while k > 0:
         up = (k - 1) >> 1
         j = heap[up]
-        if cal.t[j] <= ti:
+        if ct[j] <= ti:
             break
         heap[k] = j
-        cal.pos[j] = k
+        pos[j] = k
         k = up
     heap[k] = i
-    cal.pos[i] = k
+    pos[i] = k
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _sift_down(cal, k):
-    heap = cal.heap
+def _sift_down(ct, heap, pos, k):
     n = heap.shape[0]
     i = heap[k]
-    ti = cal.t[i]
+    ti = ct[i]
     while True:
         c = 2 * k + 1
         if c >= n:
             break
-        if c + 1 < n and cal.t[heap[c + 1]] < cal.t[heap[c]]:
+        if c + 1 < n and ct[heap[c + 1]] < ct[heap[c]]:
             c += 1
         j = heap[c]
-        if cal.t[j] >= ti:
+        if ct[j] >= ti:
             break
         heap[k] = j
-        cal.pos[j] = k
+        pos[j] = k
         k = c
     heap[k] = i
-    cal.pos[i] = k
+    pos[i] = k
 
 
 @njit(inline="always", **JIT_FLAGS)
-def calendar_update(cal, i):
-    """Restore the heap order after ``cal.t[i]`` changed. O(log N)."""
-    k = cal.pos[i]
-    if k > 0 and cal.t[cal.heap[(k - 1) >> 1]] > cal.t[i]:
-        _sift_up(cal, k)
+def calendar_update(ct, heap, pos, i):
+    """Restore the heap order after ``ct[i]`` (the calendar's ``t``) changed. O(log N)."""
+    k = pos[i]
+    if k > 0 and ct[heap[(k - 1) >> 1]] > ct[i]:
+        _sift_up(ct, heap, pos, k)
     else:
-        _sift_down(cal, k)
+        _sift_down(ct, heap, pos, k)
 
 
 @njit(**JIT_FLAGS)
-def calendar_heapify(cal):
-    """Build the heap over all particles from ``cal.t`` (Floyd, O(N))."""
-    n = cal.heap.shape[0]
+def calendar_heapify(ct, heap, pos):
+    """Build the heap over all particles from the times ``ct`` (Floyd, O(N))."""
+    n = heap.shape[0]
     for k in range(n):
-        cal.heap[k] = k
-        cal.pos[k] = k
+        heap[k] = k
+        pos[k] = k
     for k in range(n // 2 - 1, -1, -1):
-        _sift_down(cal, k)
+        _sift_down(ct, heap, pos, k)
 
 
 # ---------------------------------------------------------------- drift with events
@@ -244,28 +242,29 @@ def _predict(x, v, tl, a, b, delta0, L, gamma, dt, ovmax):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _schedule(p, nl, cfg, cal, a, skip, h, delta0, ovmax):
+def _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, skip, h, delta0,
+              L, gamma, delta_shell, ovmax):
     """Predict particle ``a``'s earliest event in the drift (collision with a list neighbour other
-    than ``skip``, or its shell event) into the calendar and restore the heap order; returns
-    ``ovmax``."""
-    best = p.tl[a] + shell_time(p.x, p.v, p.disp, nl.pref, nl.q, a, cfg.gamma, cfg.delta_shell)
+    than ``skip``, or its shell event) into the calendar (``ct, partner, pcount``) and restore the
+    heap order; returns ``ovmax``. (Arrays, not records: see :mod:`.nlist` on reference counts.)"""
+    best = tl[a] + shell_time(x, v, disp, pref, q, a, gamma, delta_shell)
     who = SHELL_EVENT
-    for k in range(nl.nn[a]):
-        c = nl.nbr[a, k]
+    for k in range(nn[a]):
+        c = nbr[a, k]
         if c == skip:
             continue
-        tc, ovmax = _predict(p.x, p.v, p.tl, a, c, delta0, cfg.L, cfg.gamma, h, ovmax)
+        tc, ovmax = _predict(x, v, tl, a, c, delta0, L, gamma, h, ovmax)
         if tc < best:
             best = tc
             who = c
     if best < h:
-        cal.t[a] = best
-        cal.partner[a] = who
-        cal.pcount[a] = p.count[who] if who >= 0 else 0
+        ct[a] = best
+        partner[a] = who
+        pcount[a] = count[who] if who >= 0 else 0
     else:
-        cal.t[a] = np.inf
-        cal.partner[a] = NO_EVENT
-    calendar_update(cal, a)
+        ct[a] = np.inf
+        partner[a] = NO_EVENT
+    calendar_update(ct, heap, pos, a)
     return ovmax
 
 
@@ -306,42 +305,63 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     (a pass over one row) and O(log N) heap work per event, one pass over the particles at the
     end. Positions are left unwrapped; returns ``(flag, nl)``.
     """
+    # records unpacked once (every use of a record field in compiled code is an atomic
+    # reference-count update; see .nlist)
     x = p.x
     v = p.v
     tl = p.tl
+    disp = p.disp
     count = p.count
+    perm = p.perm
+    pref = nl.pref
+    q = nl.q
+    nbr = nl.nbr
+    nn = nl.nn
+    ct = cal.t
+    partner = cal.partner
+    pcount = cal.pcount
+    heap = cal.heap
+    pos = cal.pos
+    virial = acc.virial
+    energy_loss = acc.energy_loss
+    n_collisions = acc.n_collisions
+    log_t = log.t
+    log_ij = log.ij
+    log_n = log.n
     N = x.shape[0]
     L = cfg.L
     gamma = cfg.gamma
     e = cfg.e
     tau_inv = cfg.tau_inv
+    delta_shell = cfg.delta_shell
+    radius = cfg.radius
+    n_cells = cfg.n_cells
     delta0 = le_offset_at(gamma * t_abs0, L)
     s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0
     ovmax = acc.max_overlap[0]
-    ct = cal.t
     for a in range(N):
-        ct[a] = shell_time(x, v, p.disp, nl.pref, nl.q, a, gamma, cfg.delta_shell)
-        cal.partner[a] = SHELL_EVENT
+        ct[a] = shell_time(x, v, disp, pref, q, a, gamma, delta_shell)
+        partner[a] = SHELL_EVENT
     for a in range(N):
-        for k in range(nl.nn[a]):
-            b = nl.nbr[a, k]
+        for k in range(nn[a]):
+            b = nbr[a, k]
             if b > a:
                 t, ovmax = _predict_start(x, v, a, b, delta0, L, gamma, h, ovmax)
                 if t < ct[a]:
                     ct[a] = t
-                    cal.partner[a] = b
+                    partner[a] = b
                 if t < ct[b]:
                     ct[b] = t
-                    cal.partner[b] = a
+                    partner[b] = a
     for a in range(N):
         if ct[a] < h:
-            b = cal.partner[a]
-            cal.pcount[a] = count[b] if b >= 0 else 0
+            b = partner[a]
+            pcount[a] = count[b] if b >= 0 else 0
         else:
             ct[a] = np.inf
-            cal.partner[a] = NO_EVENT
-    calendar_heapify(cal)
+            partner[a] = NO_EVENT
+    calendar_heapify(ct, heap, pos)
     kvec = np.empty(3, dtype=np.float64)
     gvec = np.empty(3, dtype=np.float64)
     vA = np.empty(3, dtype=np.float64)
@@ -349,28 +369,31 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     n_events = 0
     max_events = cfg.max_events_per_particle * N
     while True:
-        a = cal.heap[0]
+        a = heap[0]
         t = ct[a]
         if not t < h:
             break
-        b = cal.partner[a]
+        b = partner[a]
         if b == SHELL_EVENT:
-            _advance_to(x, v, p.disp, nl.pref, nl.q, tl, a, t, gamma)
-            nl, n_over = relist(nl, x, p.disp, a, s0 + gamma * t, L, cfg.radius, cfg.n_cells, cand)
+            _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+            nl, n_over = relist(nl, x, disp, a, s0 + gamma * t, L, radius, n_cells, cand)
+            nbr = nl.nbr  # (a new array if the list grew)
             acc.n_overflows[0] += n_over
             acc.n_shell[0] += 1
             count[a] += 1
-            ovmax = _schedule(p, nl, cfg, cal, a, -1, h, delta0, ovmax)
+            ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, -1, h, delta0,
+                              L, gamma, delta_shell, ovmax)
             n_events += 1
             if n_events > 2 * max_events:
                 flag |= FLAG_RUNAWAY
                 break
             continue
-        if cal.pcount[a] != count[b]:  # the partner changed since the prediction
-            ovmax = _schedule(p, nl, cfg, cal, a, -1, h, delta0, ovmax)
+        if pcount[a] != count[b]:  # the partner changed since the prediction
+            ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, -1, h, delta0,
+                              L, gamma, delta_shell, ovmax)
             continue
-        _advance_to(x, v, p.disp, nl.pref, nl.q, tl, a, t, gamma)
-        _advance_to(x, v, p.disp, nl.pref, nl.q, tl, b, t, gamma)
+        _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+        _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
         r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
                                    delta0 + gamma * L * t, L)
         dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
@@ -382,7 +405,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
         gk_drift = ((v[a, 0] - v[b, 0] - shift) * kvec[0] + (v[a, 1] - v[b, 1]) * kvec[1]
                     + (v[a, 2] - v[b, 2]) * kvec[2])
         if gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
-            ovmax = _schedule(p, nl, cfg, cal, a, b, h, delta0, ovmax)
+            ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, b, h, delta0,
+                              L, gamma, delta_shell, ovmax)
             continue
         corrected = False
         if tau_inv > 0.0:
@@ -429,25 +453,27 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
             v[b, d] = vB[d]
             dpa = -J * kvec[d]
             for c in range(3):
-                acc.virial[c, d] += rr[c] * dpa
-        acc.energy_loss[0] += loss
-        acc.n_collisions[0] += 1
+                virial[c, d] += rr[c] * dpa
+        energy_loss[0] += loss
+        n_collisions[0] += 1
         count[a] += 1
         count[b] += 1
-        m = log.n[0]
-        if m < log.t.shape[0]:
-            log.t[m] = t_abs0 + t
-            log.ij[m, 0] = p.perm[a]
-            log.ij[m, 1] = p.perm[b]
-            log.n[0] = m + 1
+        m = log_n[0]
+        if m < log_t.shape[0]:
+            log_t[m] = t_abs0 + t
+            log_ij[m, 0] = perm[a]
+            log_ij[m, 1] = perm[b]
+            log_n[0] = m + 1
         n_events += 1
         if n_events > max_events:
             flag |= FLAG_RUNAWAY
             break
-        ovmax = _schedule(p, nl, cfg, cal, a, -1, h, delta0, ovmax)
-        ovmax = _schedule(p, nl, cfg, cal, b, -1, h, delta0, ovmax)
+        ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, -1, h, delta0,
+                              L, gamma, delta_shell, ovmax)
+        ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, b, -1, h, delta0,
+                              L, gamma, delta_shell, ovmax)
     for i in range(N):
-        _fly(x, v, p.disp, nl.pref, nl.q, i, h - tl[i], gamma)
+        _fly(x, v, disp, pref, q, i, h - tl[i], gamma)
     tl[:] = 0.0
     acc.max_overlap[0] = ovmax
     if ovmax > OVERLAP_TOL:

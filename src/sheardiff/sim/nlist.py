@@ -232,42 +232,45 @@ def _cell_index(y1, y2, y3, w, nc):
     return (_bin(y1, w, nc) * nc + _bin(y2, w, nc)) * nc + _bin(y3, w, nc)
 
 
+# The helpers below take the record's arrays, not the record: every use of a record field in
+# compiled code is a reference-count update (an atomic), which in a hot loop costs more than
+# the loop's arithmetic. Records are unpacked once per call of relist/rebuild.
 @njit(inline="always", **JIT_FLAGS)
-def _cell_insert(nl, i, c):
-    h = nl.head[c]
-    nl.nxt[i] = h
-    nl.prv[i] = -1
+def _cell_insert(head, nxt, prv, cell_of, i, c):
+    h = head[c]
+    nxt[i] = h
+    prv[i] = -1
     if h >= 0:
-        nl.prv[h] = i
-    nl.head[c] = i
-    nl.cell_of[i] = c
+        prv[h] = i
+    head[c] = i
+    cell_of[i] = c
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _cell_remove(nl, i):
-    c = nl.cell_of[i]
-    a = nl.prv[i]
-    b = nl.nxt[i]
+def _cell_remove(head, nxt, prv, cell_of, i):
+    c = cell_of[i]
+    a = prv[i]
+    b = nxt[i]
     if a >= 0:
-        nl.nxt[a] = b
+        nxt[a] = b
     else:
-        nl.head[c] = b
+        head[c] = b
     if b >= 0:
-        nl.prv[b] = a
+        prv[b] = a
 
 
-@njit(inline="always", **JIT_FLAGS)
-def neighbours_of(nl, i, L, R, nc, cand):
-    """Particles ``j != i`` with ``|Yhat_i - Yhat_j| < R`` (frozen-frame minimum image), written to
-    ``cand``; returns their number (``cand`` must hold N entries). [-]
+@njit(**JIT_FLAGS)
+def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
+    """Particles ``j != i`` with ``|Yhat_i - Yhat_j| < R`` (frozen-frame minimum image, offset
+    ``delta_b``), written to ``cand``; returns their number (``cand`` must hold N entries). [-]
 
-    27-cell stencil; across the x2 boundary the x1 cells are centred on ``Yhat_i1 -+ delta_b``.
+    27-cell stencil over the cells ``head``/``nxt``; across the x2 boundary the x1 cells are
+    centred on ``Yhat_i1 -+ delta_b``.
     """
     w = L / nc
-    delta_b = nl.delta_b[0]
-    y1 = nl.yhat[i, 0]
-    y2 = nl.yhat[i, 1]
-    y3 = nl.yhat[i, 2]
+    y1 = yhat[i, 0]
+    y2 = yhat[i, 1]
+    y3 = yhat[i, 2]
     cy = _bin(y2, w, nc)
     cz = _bin(y3, w, nc)
     R2 = R * R
@@ -295,55 +298,54 @@ def neighbours_of(nl, i, L, R, nc, cand):
                     rz -= nc
                 elif rz < 0:
                     rz += nc
-                j = nl.head[(rx * nc + ry) * nc + rz]
+                j = head[(rx * nc + ry) * nc + rz]
                 while j >= 0:
                     if j != i:
-                        r1, r2, r3, k2 = min_image(y1 - nl.yhat[j, 0], y2 - nl.yhat[j, 1], y3 - nl.yhat[j, 2],
-                                                   delta_b, L)
+                        r1, r2, r3, k2 = min_image(y1 - yhat[j, 0], y2 - yhat[j, 1], y3 - yhat[j, 2], delta_b, L)
                         if r1 * r1 + r2 * r2 + r3 * r3 < R2:
                             cand[m] = j
                             m += 1
-                    j = nl.nxt[j]
+                    j = nxt[j]
     return m
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _drop(nl, j, i):
+def _drop(nbr, nn, j, i):
     """Remove ``i`` from the row of ``j`` (order not kept)."""
-    n = nl.nn[j]
+    n = nn[j]
     for k in range(n):
-        if nl.nbr[j, k] == i:
-            nl.nbr[j, k] = nl.nbr[j, n - 1]
-            nl.nn[j] = n - 1
+        if nbr[j, k] == i:
+            nbr[j, k] = nbr[j, n - 1]
+            nn[j] = n - 1
             return
 
 
 @njit(inline="always", **JIT_FLAGS)
-def detach(nl, i):
+def detach(nbr, nn, i):
     """Remove ``i`` from the rows of all its neighbours and empty its own row."""
-    for k in range(nl.nn[i]):
-        _drop(nl, nl.nbr[i, k], i)
-    nl.nn[i] = 0
+    for k in range(nn[i]):
+        _drop(nbr, nn, nbr[i, k], i)
+    nn[i] = 0
 
 
 @njit(inline="always", **JIT_FLAGS)
-def attach(nl, i, cand, m):
+def attach(nbr, nn, i, cand, m):
     """Enter the ``m`` neighbours ``cand[:m]`` of ``i`` (whose row is empty) in both rows.
 
     Returns ``LIST_OVERFLOW`` (and writes nothing) when a row would exceed the capacity.
     """
-    cap = nl.nbr.shape[1]
+    cap = nbr.shape[1]
     if m > cap:
         return LIST_OVERFLOW
     for k in range(m):
-        if nl.nn[cand[k]] >= cap:
+        if nn[cand[k]] >= cap:
             return LIST_OVERFLOW
     for k in range(m):
         j = cand[k]
-        nl.nbr[i, k] = j
-        nl.nbr[j, nl.nn[j]] = i
-        nl.nn[j] += 1
-    nl.nn[i] = m
+        nbr[i, k] = j
+        nbr[j, nn[j]] = i
+        nn[j] += 1
+    nn[i] = m
     return LIST_OK
 
 
@@ -352,10 +354,12 @@ def grow(nl, need):
     """The same list with capacity ``max(need, 2 * capacity)`` (contents copied)."""
     N = nl.nbr.shape[0]
     cap = max(need, 2 * nl.nbr.shape[1])
+    old = nl.nbr
+    nn = nl.nn
     nbr = np.zeros((N, cap), dtype=np.int64)
     for i in range(N):
-        for k in range(nl.nn[i]):
-            nbr[i, k] = nl.nbr[i, k]
+        for k in range(nn[i]):
+            nbr[i, k] = old[i, k]
     return NeighbourList(nl.yhat, nl.pref, nl.q, nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv, nl.t_b,
                          nl.delta_b, nl.valid, nl.n_relist)
 
@@ -368,25 +372,35 @@ def relist(nl, x, disp, i, s, L, R, nc, cand):
     rows and enters those of its new neighbours. Returns the (possibly grown) list and the number
     of overflows that were handled by growing it.
     """
-    detach(nl, i)
-    y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, nl.delta_b[0], L)
-    nl.yhat[i, 0] = y1
-    nl.yhat[i, 1] = y2
-    nl.yhat[i, 2] = y3
+    yhat = nl.yhat
+    nn = nl.nn
+    nbr = nl.nbr
+    head = nl.head
+    nxt = nl.nxt
+    prv = nl.prv
+    cell_of = nl.cell_of
+    delta_b = nl.delta_b[0]
+    detach(nbr, nn, i)
+    y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, delta_b, L)
+    yhat[i, 0] = y1
+    yhat[i, 1] = y2
+    yhat[i, 2] = y3
     c = _cell_index(y1, y2, y3, L / nc, nc)
-    if c != nl.cell_of[i]:
-        _cell_remove(nl, i)
-        _cell_insert(nl, i, c)
+    if c != cell_of[i]:
+        _cell_remove(head, nxt, prv, cell_of, i)
+        _cell_insert(head, nxt, prv, cell_of, i, c)
+    pref = nl.pref
     for d in range(3):
-        nl.pref[i, d] = disp[i, d]
+        pref[i, d] = disp[i, d]
     nl.q[i] = 0.0
-    m = neighbours_of(nl, i, L, R, nc, cand)
+    m = neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand)
     n_over = 0
-    while attach(nl, i, cand, m) == LIST_OVERFLOW:
+    while attach(nbr, nn, i, cand, m) == LIST_OVERFLOW:
         need = m
         for k in range(m):
-            need = max(need, nl.nn[cand[k]] + 1)
+            need = max(need, nn[cand[k]] + 1)
         nl = grow(nl, need)
+        nbr = nl.nbr
         n_over += 1
     nl.n_relist[0] += 1
     return nl, n_over
@@ -402,20 +416,28 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
     N = x.shape[0]
     nl.t_b[0] = t_b
     nl.delta_b[0] = delta_b
-    nl.head[:] = -1
+    yhat = nl.yhat
+    pref = nl.pref
+    q = nl.q
+    nn = nl.nn
+    head = nl.head
+    nxt = nl.nxt
+    prv = nl.prv
+    cell_of = nl.cell_of
+    head[:] = -1
     w = L / nc
     for i in range(N):
         y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], 0.0, delta_b, L)
-        nl.yhat[i, 0] = y1
-        nl.yhat[i, 1] = y2
-        nl.yhat[i, 2] = y3
+        yhat[i, 0] = y1
+        yhat[i, 1] = y2
+        yhat[i, 2] = y3
         for d in range(3):
-            nl.pref[i, d] = disp[i, d]
-        nl.q[i] = 0.0
-        nl.nn[i] = 0
+            pref[i, d] = disp[i, d]
+        q[i] = 0.0
+        nn[i] = 0
     for i in range(N - 1, -1, -1):  # so that every cell lists its particles in index order
-        _cell_insert(nl, i, _cell_index(nl.yhat[i, 0], nl.yhat[i, 1], nl.yhat[i, 2], w, nc))
-    pi, pj = build_pair_list(nl.yhat, L, delta_b, R)
+        _cell_insert(head, nxt, prv, cell_of, i, _cell_index(yhat[i, 0], yhat[i, 1], yhat[i, 2], w, nc))
+    pi, pj = build_pair_list(yhat, L, delta_b, R)
     deg = np.zeros(N, dtype=np.int64)
     for p in range(pi.shape[0]):
         deg[pi[p]] += 1
@@ -427,13 +449,14 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
     if need > nl.nbr.shape[1]:
         nl = grow(nl, need + need // 4 + 1)
         n_over = 1
+    nbr = nl.nbr
     for p in range(pi.shape[0]):
         a = pi[p]
         b = pj[p]
-        nl.nbr[a, nl.nn[a]] = b
-        nl.nn[a] += 1
-        nl.nbr[b, nl.nn[b]] = a
-        nl.nn[b] += 1
+        nbr[a, nn[a]] = b
+        nn[a] += 1
+        nbr[b, nn[b]] = a
+        nn[b] += 1
     nl.valid[0] = 1
     nl.n_relist[0] = 0
     return nl, n_over
