@@ -25,7 +25,7 @@ from numba import njit
 from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
-from sheardiff.sim.nlist import relist, shell_time
+from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, grow, relist_into, shell_root, shell_time
 from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
 #: Contact distance ``2a``. [a]
@@ -194,78 +194,22 @@ def _fly(x, v, disp, pref, q, i, h, gamma):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _predict_start(x, v, a, b, delta0, L, gamma, dt, ovmax):
-    """:func:`_predict` at the start of a drift (every local time 0, the same arithmetic);
-    returns ``(t, ovmax)`` with the largest overlap seen so far, kept in a register."""
-    r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2], delta0, L)
-    g1 = v[a, 0] - v[b, 0] - k2 * gamma * L
-    g2 = v[a, 1] - v[b, 1]
-    g3 = v[a, 2] - v[b, 2]
-    c = r1 * r1 + r2 * r2 + r3 * r3 - CONTACT * CONTACT
-    if c < 0.0:
-        ov = CONTACT - math.sqrt(c + CONTACT * CONTACT)
-        if ov > ovmax:
-            ovmax = ov
-    bb = r1 * g1 + r2 * g2 + r3 * g3
-    if bb >= 0.0 or c + 2.0 * bb * dt > 0.0:
-        return np.inf, ovmax
-    return contact_time(r1, r2, r3, g1, g2, g3), ovmax
+def pair_event(r1, r2, r3, g1, g2, g3, h_left):
+    """``(tau, overlap)`` of a pair at separation ``r`` (minimum image) and relative velocity ``g``
+    (same image): time to contact if it falls within ``h_left`` (else ``inf``), and the overlap
+    ``2a - |r|`` (0 when apart). [time, a]
 
-
-@njit(inline="always", **JIT_FLAGS)
-def _predict(x, v, tl, a, b, delta0, L, gamma, dt, ovmax):
-    """Within-drift contact time of list pair (a, b); ``inf`` if none before ``dt``; returns
-    ``(t, ovmax)`` with overlaps recorded.
-
-    Cheap necessary test first: contact within the remaining time ``h`` needs ``c + 2 b h <= 0``
+    Cheap necessary test first: contact within ``h_left`` needs ``c + 2 b h_left <= 0``
     (``b = r.g < 0``, ``c = r^2 - 4``), since ``|r + g t|^2 - 4 = c + 2 b t + g^2 t^2``.
     """
-    t0 = tl[a] if tl[a] > tl[b] else tl[b]
-    ha = t0 - tl[a]
-    hb = t0 - tl[b]
-    r1 = (x[a, 0] + v[a, 0] * ha) - (x[b, 0] + v[b, 0] * hb)
-    r2 = (x[a, 1] + v[a, 1] * ha) - (x[b, 1] + v[b, 1] * hb)
-    r3 = (x[a, 2] + v[a, 2] * ha) - (x[b, 2] + v[b, 2] * hb)
-    r1, r2, r3, k2 = min_image(r1, r2, r3, delta0 + gamma * L * t0, L)
-    g1 = v[a, 0] - v[b, 0] - k2 * gamma * L
-    g2 = v[a, 1] - v[b, 1]
-    g3 = v[a, 2] - v[b, 2]
     c = r1 * r1 + r2 * r2 + r3 * r3 - CONTACT * CONTACT
+    ov = 0.0
     if c < 0.0:
         ov = CONTACT - math.sqrt(c + CONTACT * CONTACT)
-        if ov > ovmax:
-            ovmax = ov
     bb = r1 * g1 + r2 * g2 + r3 * g3
-    if bb >= 0.0 or c + 2.0 * bb * (dt - t0) > 0.0:
-        return np.inf, ovmax
-    return t0 + contact_time(r1, r2, r3, g1, g2, g3), ovmax
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, skip, h, delta0,
-              L, gamma, delta_shell, ovmax):
-    """Predict particle ``a``'s earliest event in the drift (collision with a list neighbour other
-    than ``skip``, or its shell event) into the calendar (``ct, partner, pcount``) and restore the
-    heap order; returns ``ovmax``. (Arrays, not records: see :mod:`.nlist` on reference counts.)"""
-    best = tl[a] + shell_time(x, v, disp, pref, q, a, gamma, delta_shell)
-    who = SHELL_EVENT
-    for k in range(nn[a]):
-        c = nbr[a, k]
-        if c == skip:
-            continue
-        tc, ovmax = _predict(x, v, tl, a, c, delta0, L, gamma, h, ovmax)
-        if tc < best:
-            best = tc
-            who = c
-    if best < h:
-        ct[a] = best
-        partner[a] = who
-        pcount[a] = count[who] if who >= 0 else 0
-    else:
-        ct[a] = np.inf
-        partner[a] = NO_EVENT
-    calendar_update(ct, heap, pos, a)
-    return ovmax
+    if bb >= 0.0 or c + 2.0 * bb * h_left > 0.0:
+        return np.inf, ov
+    return contact_time(r1, r2, r3, g1, g2, g3), ov
 
 
 @njit(**JIT_FLAGS)
@@ -340,14 +284,24 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0
     ovmax = acc.max_overlap[0]
+    shiftL = gamma * L
     for a in range(N):
         ct[a] = shell_time(x, v, disp, pref, q, a, gamma, delta_shell)
         partner[a] = SHELL_EVENT
     for a in range(N):
+        xa0 = x[a, 0]
+        xa1 = x[a, 1]
+        xa2 = x[a, 2]
+        va0 = v[a, 0]
+        va1 = v[a, 1]
+        va2 = v[a, 2]
         for k in range(nn[a]):
             b = nbr[a, k]
             if b > a:
-                t, ovmax = _predict_start(x, v, a, b, delta0, L, gamma, h, ovmax)
+                r1, r2, r3, k2 = min_image(xa0 - x[b, 0], xa1 - x[b, 1], xa2 - x[b, 2], delta0, L)
+                t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2], h)
+                if ov > ovmax:
+                    ovmax = ov
                 if t < ct[a]:
                     ct[a] = t
                     partner[a] = b
@@ -362,116 +316,214 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
             ct[a] = np.inf
             partner[a] = NO_EVENT
     calendar_heapify(ct, heap, pos)
-    kvec = np.empty(3, dtype=np.float64)
-    gvec = np.empty(3, dtype=np.float64)
-    vA = np.empty(3, dtype=np.float64)
-    vB = np.empty(3, dtype=np.float64)
     n_events = 0
     max_events = cfg.max_events_per_particle * N
-    while True:
-        a = heap[0]
-        t = ct[a]
-        if not t < h:
+    yhat = nl.yhat
+    cell_of = nl.cell_of
+    head = nl.head
+    nxt = nl.nxt
+    prv = nl.prv
+    n_relist = nl.n_relist
+    delta_b = nl.delta_b[0]
+    n_shell = acc.n_shell
+    resume = -1  # a particle whose shell event waits for its row to be entered after a growth
+    while True:  # outer loop: runs again only after the neighbour list had to grow
+        nbr = nl.nbr
+        grown = -1
+        grown_m = 0
+        while True:
+            # the particles to re-predict after this event (u1 = -1: only u0), and a pair to skip
+            u1 = -1
+            skip = -1
+            if resume >= 0:
+                u0 = resume
+                resume = -1
+            else:
+                a = heap[0]
+                t = ct[a]
+                if not t < h:
+                    break
+                b = partner[a]
+                u0 = a
+                if b == SHELL_EVENT:
+                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+                    count[a] += 1
+                    n_shell[0] += 1
+                    n_events += 1
+                    if n_events > 2 * max_events:
+                        flag |= FLAG_RUNAWAY
+                        break
+                    m = relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta_b, x, disp,
+                                    a, s0 + gamma * t, L, radius, n_cells, cand)
+                    if m < 0:  # the rows are full: grow the list outside this loop, then go on
+                        grown = a
+                        grown_m = -m - 1
+                        break
+                elif pcount[a] == count[b]:  # (else the partner changed since the prediction: re-predict a)
+                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+                    _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
+                    r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
+                                               delta0 + shiftL * t, L)
+                    dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
+                    k0 = r1 / dist
+                    k1 = r2 / dist
+                    kz = r3 / dist
+                    shift = k2 * shiftL
+                    va0 = v[a, 0]
+                    va1 = v[a, 1]
+                    va2 = v[a, 2]
+                    vb0 = v[b, 0]
+                    vb1 = v[b, 1]
+                    vb2 = v[b, 2]
+                    # the pair approaches along its straight-line (drift) velocities: it must collide
+                    gk_drift = (va0 - vb0 - shift) * k0 + (va1 - vb1) * k1 + (va2 - vb2) * kz
+                    if gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
+                        skip = b
+                    else:
+                        corrected = False
+                        if tau_inv > 0.0:
+                            # drag correction around the impulse (see docstring)
+                            pre = math.exp(-(t - t_mid) * tau_inv)
+                            post = 1.0 / pre
+                            ua = gamma * x[a, 1]
+                            ub = gamma * x[b, 1]
+                            pa0 = ua + (va0 - ua) * pre
+                            pb0 = ub + (vb0 - ub) * pre
+                            gk = (pa0 - pb0 - shift) * k0 + (va1 * pre - vb1 * pre) * k1 + (va2 * pre - vb2 * pre) * kz
+                            if gk < 0.0:
+                                J = 0.5 * (1.0 + e) * gk
+                                na0 = ua + (pa0 - J * k0 - ua) * post
+                                nb0 = ub + (pb0 + J * k0 - ub) * post
+                                na1 = (va1 * pre - J * k1) * post
+                                nb1 = (vb1 * pre + J * k1) * post
+                                na2 = (va2 * pre - J * kz) * post
+                                nb2 = (vb2 * pre + J * kz) * post
+                                # accept only if the pair leaves contact on its new straight lines; otherwise
+                                # (grazing, rare) fall back to the plain rule on the drift velocities
+                                recede = (na0 - nb0 - shift) * k0 + (na1 - nb1) * k1 + (na2 - nb2) * kz
+                                corrected = recede > 0.0
+                        if not corrected:
+                            gk = gk_drift
+                            J = 0.5 * (1.0 + e) * gk
+                            na0 = va0 - J * k0
+                            nb0 = vb0 + J * k0
+                            na1 = va1 - J * k1
+                            nb1 = vb1 + J * k1
+                            na2 = va2 - J * kz
+                            nb2 = vb2 + J * kz
+                        loss = 0.25 * (1.0 - e * e) * gk * gk
+                        ov = CONTACT - dist
+                        if ov > ovmax:
+                            ovmax = ov
+                        v[a, 0] = na0
+                        v[a, 1] = na1
+                        v[a, 2] = na2
+                        v[b, 0] = nb0
+                        v[b, 1] = nb1
+                        v[b, 2] = nb2
+                        # virial r_AB,i dp_A,j with dp_A = -J k
+                        for c in range(3):
+                            rc = r1 if c == 0 else (r2 if c == 1 else r3)
+                            virial[c, 0] -= rc * J * k0
+                            virial[c, 1] -= rc * J * k1
+                            virial[c, 2] -= rc * J * kz
+                        energy_loss[0] += loss
+                        n_collisions[0] += 1
+                        count[a] += 1
+                        count[b] += 1
+                        m = log_n[0]
+                        if m < log_t.shape[0]:
+                            log_t[m] = t_abs0 + t
+                            log_ij[m, 0] = perm[a]
+                            log_ij[m, 1] = perm[b]
+                            log_n[0] = m + 1
+                        n_events += 1
+                        if n_events > max_events:
+                            flag |= FLAG_RUNAWAY
+                            break
+                        u1 = b
+            # re-predict u0 (and u1): each one's earliest event in the drift (a collision with a
+            # list neighbour, or its shell event) into the calendar, then restore the heap order.
+            # Written out here rather than as a function taking the arrays: see .nlist on the
+            # reference counts that array arguments cost in a hot loop.
+            for w in range(2):
+                i = u0 if w == 0 else u1
+                if i < 0:
+                    break
+                sk = skip if w == 0 else -1
+                ti = tl[i]
+                xi0 = x[i, 0]
+                xi1 = x[i, 1]
+                xi2 = x[i, 2]
+                vi0 = v[i, 0]
+                vi1 = v[i, 1]
+                vi2 = v[i, 2]
+                dp2 = disp[i, 1] - pref[i, 1]
+                best = ti + shell_root(disp[i, 0] - pref[i, 0] + gamma * q[i], dp2, disp[i, 2] - pref[i, 2],
+                                       vi0 - gamma * xi1 + gamma * dp2, vi1, vi2, delta_shell)
+                who = SHELL_EVENT
+                for k in range(nn[i]):
+                    c = nbr[i, k]
+                    if c == sk:
+                        continue
+                    tc = tl[c]
+                    t0 = ti if ti > tc else tc
+                    ha = t0 - ti
+                    hb = t0 - tc
+                    r1, r2, r3, k2 = min_image((xi0 + vi0 * ha) - (x[c, 0] + v[c, 0] * hb),
+                                               (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
+                                               (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
+                                               delta0 + shiftL * t0, L)
+                    tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2], h - t0)
+                    if ov > ovmax:
+                        ovmax = ov
+                    if t0 + tp < best:
+                        best = t0 + tp
+                        who = c
+                if best < h:
+                    ct[i] = best
+                    partner[i] = who
+                    pcount[i] = count[who] if who >= 0 else 0
+                else:
+                    ct[i] = np.inf
+                    partner[i] = NO_EVENT
+                ti = ct[i]
+                kk = pos[i]
+                if kk > 0 and ct[heap[(kk - 1) >> 1]] > ti:
+                    while kk > 0:  # sift up
+                        up = (kk - 1) >> 1
+                        j = heap[up]
+                        if ct[j] <= ti:
+                            break
+                        heap[kk] = j
+                        pos[j] = kk
+                        kk = up
+                else:
+                    nh = heap.shape[0]
+                    while True:  # sift down
+                        c = 2 * kk + 1
+                        if c >= nh:
+                            break
+                        if c + 1 < nh and ct[heap[c + 1]] < ct[heap[c]]:
+                            c += 1
+                        j = heap[c]
+                        if ct[j] >= ti:
+                            break
+                        heap[kk] = j
+                        pos[j] = kk
+                        kk = c
+                heap[kk] = i
+                pos[i] = kk
+        if grown < 0:
             break
-        b = partner[a]
-        if b == SHELL_EVENT:
-            _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
-            nl, n_over = relist(nl, x, disp, a, s0 + gamma * t, L, radius, n_cells, cand)
-            nbr = nl.nbr  # (a new array if the list grew)
-            acc.n_overflows[0] += n_over
-            acc.n_shell[0] += 1
-            count[a] += 1
-            ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, -1, h, delta0,
-                              L, gamma, delta_shell, ovmax)
-            n_events += 1
-            if n_events > 2 * max_events:
-                flag |= FLAG_RUNAWAY
+        need = capacity_needed(nn, grown, cand, grown_m)
+        while True:
+            nl = grow(nl, need)
+            acc.n_overflows[0] += 1
+            if attach(nl.nbr, nn, grown, cand, grown_m) == LIST_OK:
                 break
-            continue
-        if pcount[a] != count[b]:  # the partner changed since the prediction
-            ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, -1, h, delta0,
-                              L, gamma, delta_shell, ovmax)
-            continue
-        _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
-        _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
-        r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
-                                   delta0 + gamma * L * t, L)
-        dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
-        kvec[0] = r1 / dist
-        kvec[1] = r2 / dist
-        kvec[2] = r3 / dist
-        shift = k2 * gamma * L
-        # the pair approaches along its straight-line (drift) velocities: it must collide
-        gk_drift = ((v[a, 0] - v[b, 0] - shift) * kvec[0] + (v[a, 1] - v[b, 1]) * kvec[1]
-                    + (v[a, 2] - v[b, 2]) * kvec[2])
-        if gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
-            ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, b, h, delta0,
-                              L, gamma, delta_shell, ovmax)
-            continue
-        corrected = False
-        if tau_inv > 0.0:
-            # drag correction around the impulse (see docstring)
-            pre = math.exp(-(t - t_mid) * tau_inv)
-            post = 1.0 / pre
-            ua = gamma * x[a, 1]
-            ub = gamma * x[b, 1]
-            vA[0] = ua + (v[a, 0] - ua) * pre
-            vB[0] = ub + (v[b, 0] - ub) * pre
-            for d in range(1, 3):
-                vA[d] = v[a, d] * pre
-                vB[d] = v[b, d] * pre
-            gvec[0] = vA[0] - vB[0] - shift
-            gvec[1] = vA[1] - vB[1]
-            gvec[2] = vA[2] - vB[2]
-            gk, loss = collide(vA, vB, kvec, gvec, e)
-            if gk < 0.0:
-                vA[0] = ua + (vA[0] - ua) * post
-                vB[0] = ub + (vB[0] - ub) * post
-                for d in range(1, 3):
-                    vA[d] = vA[d] * post
-                    vB[d] = vB[d] * post
-                # accept only if the pair leaves contact on its new straight lines; otherwise
-                # (grazing, rare) fall back to the plain rule on the drift velocities
-                recede = ((vA[0] - vB[0] - shift) * kvec[0] + (vA[1] - vB[1]) * kvec[1]
-                          + (vA[2] - vB[2]) * kvec[2])
-                corrected = recede > 0.0
-        if not corrected:
-            for d in range(3):
-                vA[d] = v[a, d]
-                vB[d] = v[b, d]
-            gvec[0] = vA[0] - vB[0] - shift
-            gvec[1] = vA[1] - vB[1]
-            gvec[2] = vA[2] - vB[2]
-            gk, loss = collide(vA, vB, kvec, gvec, e)
-        ov = CONTACT - dist
-        if ov > ovmax:
-            ovmax = ov
-        J = 0.5 * (1.0 + e) * gk
-        rr = (r1, r2, r3)
-        for d in range(3):
-            v[a, d] = vA[d]
-            v[b, d] = vB[d]
-            dpa = -J * kvec[d]
-            for c in range(3):
-                virial[c, d] += rr[c] * dpa
-        energy_loss[0] += loss
-        n_collisions[0] += 1
-        count[a] += 1
-        count[b] += 1
-        m = log_n[0]
-        if m < log_t.shape[0]:
-            log_t[m] = t_abs0 + t
-            log_ij[m, 0] = perm[a]
-            log_ij[m, 1] = perm[b]
-            log_n[0] = m + 1
-        n_events += 1
-        if n_events > max_events:
-            flag |= FLAG_RUNAWAY
-            break
-        ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, a, -1, h, delta0,
-                              L, gamma, delta_shell, ovmax)
-        ovmax = _schedule(x, v, tl, disp, pref, q, nbr, nn, count, ct, partner, pcount, heap, pos, b, -1, h, delta0,
-                              L, gamma, delta_shell, ovmax)
+            need = capacity_needed(nn, grown, cand, grown_m)
+        resume = grown
     for i in range(N):
         _fly(x, v, disp, pref, q, i, h - tl[i], gamma)
     tl[:] = 0.0

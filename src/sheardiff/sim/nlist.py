@@ -192,13 +192,12 @@ def excursion(x, v, disp, pref, q, i, gamma):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def shell_time(x, v, disp, pref, q, i, gamma, delta_shell):
-    """Time from particle ``i``'s local time until ``|e_i + w_i tau| = delta_shell``; ``inf`` if never. [time]
+def shell_root(e1, e2, e3, w1, w2, w3, delta_shell):
+    """Time until ``|e + w tau| = delta_shell`` from the excursion ``e`` and its rate ``w``;
+    ``inf`` if never, 0 when already on or outside the shell (roundoff). [time]
 
-    Stable root of ``w^2 tau^2 + 2 (e.w) tau + e^2 - delta^2 = 0``; 0 when already on or outside
-    the shell (roundoff).
+    Stable root of ``w^2 tau^2 + 2 (e.w) tau + e^2 - delta^2 = 0``.
     """
-    e1, e2, e3, w1, w2, w3 = excursion(x, v, disp, pref, q, i, gamma)
     c = e1 * e1 + e2 * e2 + e3 * e3 - delta_shell * delta_shell
     if c >= 0.0:
         return 0.0
@@ -210,6 +209,13 @@ def shell_time(x, v, disp, pref, q, i, gamma, delta_shell):
     if b > 0.0:
         return -c / (b + sq)
     return (sq - b) / a
+
+
+@njit(inline="always", **JIT_FLAGS)
+def shell_time(x, v, disp, pref, q, i, gamma, delta_shell):
+    """Time from particle ``i``'s local time until ``|e_i| = delta_shell`` in free flight (:func:`shell_root`). [time]"""
+    e1, e2, e3, w1, w2, w3 = excursion(x, v, disp, pref, q, i, gamma)
+    return shell_root(e1, e2, e3, w1, w2, w3, delta_shell)
 
 
 # ---------------------------------------------------------------- frozen-frame cells
@@ -365,21 +371,11 @@ def grow(nl, need):
 
 
 @njit(**JIT_FLAGS)
-def relist(nl, x, disp, i, s, L, R, nc, cand):
-    """Shell event of particle ``i`` at strain ``s`` since ``t_b`` (``x_i``, ``P_i`` at that instant).
-
-    New reference point ``Yhat_i = S(s)^-1 x_i`` and ``e_i = 0``; ``i`` leaves its old neighbours'
-    rows and enters those of its new neighbours. Returns the (possibly grown) list and the number
-    of overflows that were handled by growing it.
-    """
-    yhat = nl.yhat
-    nn = nl.nn
-    nbr = nl.nbr
-    head = nl.head
-    nxt = nl.nxt
-    prv = nl.prv
-    cell_of = nl.cell_of
-    delta_b = nl.delta_b[0]
+def relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta_b, x, disp, i, s, L, R, nc,
+                cand):
+    """:func:`relist` on the record's arrays; returns the number ``m`` of new neighbours, or
+    ``-(m + 1)`` when they do not fit the capacity: then ``i`` is detached and re-referenced, its
+    neighbours are in ``cand[:m]``, and the caller grows the list and :func:`attach`-es them."""
     detach(nbr, nn, i)
     y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, delta_b, L)
     yhat[i, 0] = y1
@@ -389,20 +385,41 @@ def relist(nl, x, disp, i, s, L, R, nc, cand):
     if c != cell_of[i]:
         _cell_remove(head, nxt, prv, cell_of, i)
         _cell_insert(head, nxt, prv, cell_of, i, c)
-    pref = nl.pref
     for d in range(3):
         pref[i, d] = disp[i, d]
-    nl.q[i] = 0.0
+    q[i] = 0.0
+    n_relist[0] += 1
     m = neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand)
+    if attach(nbr, nn, i, cand, m) == LIST_OVERFLOW:
+        return -(m + 1)
+    return m
+
+
+@njit(**JIT_FLAGS)
+def capacity_needed(nn, i, cand, m):
+    """Row capacity that lets ``i`` and its ``m`` new neighbours ``cand[:m]`` take the pairs. [-]"""
+    need = m
+    for k in range(m):
+        need = max(need, nn[cand[k]] + 1)
+    return need
+
+
+@njit(**JIT_FLAGS)
+def relist(nl, x, disp, i, s, L, R, nc, cand):
+    """Shell event of particle ``i`` at strain ``s`` since ``t_b`` (``x_i``, ``P_i`` at that instant).
+
+    New reference point ``Yhat_i = S(s)^-1 x_i`` and ``e_i = 0``; ``i`` leaves its old neighbours'
+    rows and enters those of its new neighbours (:func:`relist_into`). Returns the (possibly
+    grown) list and the number of overflows that were handled by growing it.
+    """
+    m = relist_into(nl.yhat, nl.pref, nl.q, nl.nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv, nl.n_relist,
+                    nl.delta_b[0], x, disp, i, s, L, R, nc, cand)
     n_over = 0
-    while attach(nbr, nn, i, cand, m) == LIST_OVERFLOW:
-        need = m
-        for k in range(m):
-            need = max(need, nn[cand[k]] + 1)
-        nl = grow(nl, need)
-        nbr = nl.nbr
-        n_over += 1
-    nl.n_relist[0] += 1
+    if m < 0:
+        m = -m - 1
+        while attach(nl.nbr, nl.nn, i, cand, m) == LIST_OVERFLOW:
+            nl = grow(nl, capacity_needed(nl.nn, i, cand, m))
+            n_over += 1
     return nl, n_over
 
 
