@@ -111,7 +111,16 @@ def _compare_steps(p, s, n_steps, atol=1e-10):
     return s, n_events
 
 
-def test_long_steps_are_cut_at_the_strain_horizon_into_exact_sub_drifts_that_match_brute_force():
+@pytest.fixture
+def long_horizon(monkeypatch):
+    """A strain horizon long enough for shell events in these small boxes (the default one
+    rebuilds so often that shells are rare there)."""
+    from sheardiff.sim import nlist
+
+    monkeypatch.setattr(nlist, "S_MAX", 0.3)
+
+
+def test_long_steps_are_cut_at_the_strain_horizon_into_exact_sub_drifts_that_match_brute_force(long_horizon):
     """dt longer than the strain horizon of the frozen frame: the engine cuts the drift (global
     rebuild) without changing the physics, which the brute force does in one go."""
     p = SimParams(phi=0.2, St=3.0, e=0.9, L=9.0, T0=3.0, seed=5, skin=1.0)
@@ -123,7 +132,7 @@ def test_long_steps_are_cut_at_the_strain_horizon_into_exact_sub_drifts_that_mat
 
 
 @pytest.mark.parametrize("St,e,seed,dt", [(math.inf, 1.0, 3, 0.5), (10.0, 0.9, 4, 1.2)])
-def test_steps_with_many_collisions_per_particle_match_brute_force(St, e, seed, dt):
+def test_steps_with_many_collisions_per_particle_match_brute_force(St, e, seed, dt, long_horizon):
     """More than 5 collisions per particle within one step (dt long against the mean free time),
     with shell events and strain-horizon cuts inside the steps: every collision time and pair
     still agrees with the O(N^2) reference to 1e-10."""

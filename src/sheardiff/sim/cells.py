@@ -45,29 +45,6 @@ def _bin(xc, w, nc):
     return c
 
 
-@njit(inline="always", **JIT_FLAGS)
-def _scan_slots(s0, s1, s2, sid, b0, b1, i, y0, y1, y2, cut2, pi, pj, npair):
-    """Test the sorted particles ``b0 <= b < b1`` against particle ``i`` at ``y`` (its position
-    minus the image shift of this run); append the pairs closer than ``sqrt(cut2)`` while
-    capacity lasts; returns the new count."""
-    cap = pi.shape[0]
-    for b in range(b0, b1):
-        r1 = y0 - s0[b]
-        r2 = y1 - s1[b]
-        r3 = y2 - s2[b]
-        if r1 * r1 + r2 * r2 + r3 * r3 < cut2:
-            if npair < cap:
-                j = sid[b]
-                if i < j:
-                    pi[npair] = i
-                    pj[npair] = j
-                else:
-                    pi[npair] = j
-                    pj[npair] = i
-            npair += 1
-    return npair
-
-
 @njit(**JIT_FLAGS)
 def _scan_pairs(x, L, delta, cutoff, pi, pj):
     """Fill pi/pj with pairs (i < j) closer than cutoff; returns the number found (may exceed
@@ -128,6 +105,7 @@ def _scan_pairs(x, L, delta, cutoff, pi, pj):
             s2[s] = x[i, 2] + sh
             sid[s] = i
     npair = 0
+    cap = pi.shape[0]
     cut2 = cutoff * cutoff
     # half stencil: the 9 cells of the row above (x1 shifted by -delta across the top boundary),
     # the 4 "forward" cells of the own row and the own cell (later particles only); with at least
@@ -159,29 +137,55 @@ def _scan_pairs(x, L, delta, cutoff, pi, pj):
                         while u0 >= nc:
                             u0 -= nc
                             m0 += 1
-                    for dx in range(-1, 2):
-                        cx2 = u0 + dx
-                        m = m0
-                        if cx2 < 0:
-                            cx2 += nc
-                            m -= 1
-                        elif cx2 >= nc:
-                            cx2 -= nc
-                            m += 1
-                        b0 = (cx2 * nc + cy2) * nz + cz
-                        npair = _scan_slots(s0, s1, s2, sid, start[b0], start[b0 + 3], i,
-                                            xi0 - (sh1 + m * L), xi1 - sh2, xi2, cut2, pi, pj, npair)
-                    # own row: later particles of the own cell and the cell cz+1 ...
-                    npair = _scan_slots(s0, s1, s2, sid, s + 1, start[own + 2], i, xi0, xi1, xi2, cut2, pi, pj, npair)
-                    # ... and the column of the next x1 cell
-                    cx2 = cxi + 1
-                    sh1 = 0.0
-                    if cx2 == nc:
-                        cx2 = 0
-                        sh1 = L
-                    b0 = (cx2 * nc + cy) * nz + cz
-                    npair = _scan_slots(s0, s1, s2, sid, start[b0], start[b0 + 3], i, xi0 - sh1, xi1, xi2,
-                                        cut2, pi, pj, npair)
+                    # five runs of candidates, each at one image shift: the three columns of the
+                    # row above, the own column (later particles of cells cz, cz+1), the next x1
+                    # column. One loop body (no helper taking the arrays: in this loop the
+                    # reference counts of array arguments would cost more than the distances).
+                    for run in range(5):
+                        if run < 3:
+                            cx2 = u0 + run - 1
+                            m = m0
+                            if cx2 < 0:
+                                cx2 += nc
+                                m -= 1
+                            elif cx2 >= nc:
+                                cx2 -= nc
+                                m += 1
+                            b0 = (cx2 * nc + cy2) * nz + cz
+                            lo = start[b0]
+                            hi = start[b0 + 3]
+                            y0 = xi0 - (sh1 + m * L)
+                            y1 = xi1 - sh2
+                        elif run == 3:
+                            lo = s + 1
+                            hi = start[own + 2]
+                            y0 = xi0
+                            y1 = xi1
+                        else:
+                            cx2 = cxi + 1
+                            sh = 0.0
+                            if cx2 == nc:
+                                cx2 = 0
+                                sh = L
+                            b0 = (cx2 * nc + cy) * nz + cz
+                            lo = start[b0]
+                            hi = start[b0 + 3]
+                            y0 = xi0 - sh
+                            y1 = xi1
+                        for bb in range(lo, hi):
+                            r1 = y0 - s0[bb]
+                            r2 = y1 - s1[bb]
+                            r3 = xi2 - s2[bb]
+                            if r1 * r1 + r2 * r2 + r3 * r3 < cut2:
+                                if npair < cap:
+                                    j = sid[bb]
+                                    if i < j:
+                                        pi[npair] = i
+                                        pj[npair] = j
+                                    else:
+                                        pi[npair] = j
+                                        pj[npair] = i
+                                npair += 1
     return npair
 
 

@@ -60,7 +60,7 @@ SHELL_MIN = 0.8
 SHELL_MAX = 0.9
 #: Strain horizon between global rebuilds in shear: ``S_MAX`` at ``phi >= DENSE_PHI``, else
 #: ``S_MAX_DILUTE`` (fewer collisions per unit strain amortise each rebuild less). [-]
-S_MAX = 0.12
+S_MAX = 0.08
 S_MAX_DILUTE = 0.2
 DENSE_PHI = 0.2
 #: First guess of the neighbour capacity per particle (grown on overflow). [-]
@@ -151,7 +151,7 @@ def shell_geometry(L: float, phi: float, gamma: float) -> ShellGeometry:
     relists at every flight, a thicker one costs neighbours: ``phi R^3`` per particle), ``s_max =
     S_MAX`` in shear (``S_MAX_DILUTE`` below ``DENSE_PHI``). Measured (``benchmarks/engine_dt.py``, L = 48, dt = tau_p/10): at St 5,
     phi 0.15 and St 10, phi 0.30 the cost per collision is lowest for ``delta_shell`` 0.8-1 a and
-    ``s_max`` 0.1-0.2 (0.1 where collisions are dense in strain, 0.2 where the rebuilds weigh
+    ``s_max`` 0.1-0.2 (0.08 where collisions are dense in strain, 0.2 where the rebuilds weigh
     more); a longer horizon lets the shear term of ``e_i`` grow (more shell events) and needs a
     larger ``R``. When ``R`` would exceed ``L/3`` (fewer than three cells)
     ``R = L/3`` and the shell and horizon shrink in proportion.
