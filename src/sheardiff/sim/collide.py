@@ -84,12 +84,14 @@ def collide(vA, vB, k, g, e):
 
 # ---------------------------------------------------------------- event calendar
 class Calendar(NamedTuple):
-    """One pending event per particle in an indexed binary min-heap (no stale entries).
+    """One pending event per particle; the particles that have one inside the drift form an
+    indexed binary min-heap (no stale entries; the others are not in it, ``pos = -1``).
 
     t : time of particle i's earliest predicted event in the drift (``inf`` = none), (N,). [time]
     partner : the other particle, or :data:`SHELL_EVENT` / :data:`NO_EVENT`, (N,). [-]
     pcount : the partner's event counter when the event was predicted (stale test), (N,). [-]
-    heap : particle ids in heap order by ``t``, (N,); pos : position of each particle in it, (N,). [-]
+    heap : particle ids in heap order by ``t`` (the first n_heap entries), (N,);
+    pos : position of each particle in it or -1, (N,). [-]
     """
 
     t: np.ndarray
@@ -107,24 +109,8 @@ def new_calendar(N):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _sift_up(ct, heap, pos, k):
-    i = heap[k]
-    ti = ct[i]
-    while k > 0:
-        up = (k - 1) >> 1
-        j = heap[up]
-        if ct[j] <= ti:
-            break
-        heap[k] = j
-        pos[j] = k
-        k = up
-    heap[k] = i
-    pos[i] = k
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _sift_down(ct, heap, pos, k):
-    n = heap.shape[0]
+def _sift_down(ct, heap, pos, k, n):
+    """Move the entry at slot ``k`` of the heap ``heap[:n]`` (keys ``ct``) down to its place."""
     i = heap[k]
     ti = ct[i]
     while True:
@@ -143,25 +129,11 @@ def _sift_down(ct, heap, pos, k):
     pos[i] = k
 
 
-@njit(inline="always", **JIT_FLAGS)
-def calendar_update(ct, heap, pos, i):
-    """Restore the heap order after ``ct[i]`` (the calendar's ``t``) changed. O(log N)."""
-    k = pos[i]
-    if k > 0 and ct[heap[(k - 1) >> 1]] > ct[i]:
-        _sift_up(ct, heap, pos, k)
-    else:
-        _sift_down(ct, heap, pos, k)
-
-
 @njit(**JIT_FLAGS)
-def calendar_heapify(ct, heap, pos):
-    """Build the heap over all particles from the times ``ct`` (Floyd, O(N))."""
-    n = heap.shape[0]
-    for k in range(n):
-        heap[k] = k
-        pos[k] = k
+def calendar_heapify(ct, heap, pos, n):
+    """Order the particles ``heap[:n]`` (their ``pos`` set) into a heap by ``ct`` (Floyd, O(n))."""
     for k in range(n // 2 - 1, -1, -1):
-        _sift_down(ct, heap, pos, k)
+        _sift_down(ct, heap, pos, k, n)
 
 
 # ---------------------------------------------------------------- drift with events
@@ -308,14 +280,19 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 if t < ct[b]:
                     ct[b] = t
                     partner[b] = a
+    n_heap = 0  # the heap holds only the particles with an event in this drift
     for a in range(N):
         if ct[a] < h:
             b = partner[a]
             pcount[a] = count[b] if b >= 0 else 0
+            heap[n_heap] = a
+            pos[a] = n_heap
+            n_heap += 1
         else:
             ct[a] = np.inf
             partner[a] = NO_EVENT
-    calendar_heapify(ct, heap, pos)
+            pos[a] = -1
+    calendar_heapify(ct, heap, pos, n_heap)
     n_events = 0
     max_events = cfg.max_events_per_particle * N
     yhat = nl.yhat
@@ -339,6 +316,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 u0 = resume
                 resume = -1
             else:
+                if n_heap == 0:
+                    break
                 a = heap[0]
                 t = ct[a]
                 if not t < h:
@@ -489,6 +468,19 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     partner[i] = NO_EVENT
                 ti = ct[i]
                 kk = pos[i]
+                if kk < 0:
+                    if not ti < h:
+                        continue  # no event in this drift, not in the heap
+                    kk = n_heap  # enters at the bottom
+                    n_heap += 1
+                elif not ti < h:  # leaves the heap: its last entry takes the slot
+                    pos[i] = -1
+                    n_heap -= 1
+                    if kk == n_heap:
+                        continue
+                    i = heap[n_heap]
+                    ti = ct[i]
+                # move particle i (time ti) from slot kk to its place in the heap
                 if kk > 0 and ct[heap[(kk - 1) >> 1]] > ti:
                     while kk > 0:  # sift up
                         up = (kk - 1) >> 1
@@ -499,12 +491,11 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         pos[j] = kk
                         kk = up
                 else:
-                    nh = heap.shape[0]
                     while True:  # sift down
                         c = 2 * kk + 1
-                        if c >= nh:
+                        if c >= n_heap:
                             break
-                        if c + 1 < nh and ct[heap[c + 1]] < ct[heap[c]]:
+                        if c + 1 < n_heap and ct[heap[c + 1]] < ct[heap[c]]:
                             c += 1
                         j = heap[c]
                         if ct[j] >= ti:
