@@ -8,31 +8,34 @@ and ``g = v_A - v_B`` (Lees-Edwards velocity shift included for image pairs),
 Momentum is conserved; the kinetic energy lost is ``(1 - e^2)/4 (g.k)^2`` (m = 1).
 
 Drift: during the straight-line part of a kick-drift-kick step every particle flies freely;
-contact times of the pairs in the pair list are exact roots of ``|r + g t|^2 = (2a)^2``,
-processed in time order from a binary heap (several per particle if they happen). Each particle
-keeps its own local time; after a collision only the list neighbours of the two partners are
-re-predicted, and stale events are recognised by per-particle collision counters.
+contact times of the listed neighbour pairs are exact roots of ``|r + g t|^2 = (2a)^2`` and
+shell events (:mod:`.nlist`) exact roots of ``|e_i + w_i t| = delta_shell``; both are processed
+in time order from one binary heap (many per particle if they happen). Each particle keeps its
+own local time; after an event only the particles involved are re-predicted, with their list
+neighbours, and stale events are recognised by per-particle event counters.
 """
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
+from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
+from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, grow, relist_into, shell_root, shell_time
+from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
 #: Contact distance ``2a``. [a]
 CONTACT = 2.0
 #: Largest tolerated overlap ``2a - |r|``. [a]
 OVERLAP_TOL = 1e-9
 
-# kernel flags (bit mask)
-FLAG_STALE_LIST = 1
-FLAG_OVERLAP = 2
-FLAG_RUNAWAY = 4
-FLAG_DT_TOO_LARGE = 8
+#: Partner markers in the calendar: a shell event, no event in this drift.
+SHELL_EVENT = -1
+NO_EVENT = -2
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -79,85 +82,58 @@ def collide(vA, vB, k, g, e):
     return gk, 0.25 * (1.0 - e * e) * gk * gk
 
 
-# ---------------------------------------------------------------- binary heap of events
-@njit(inline="always", **JIT_FLAGS)
-def heap_push(ht, hev, n, t, a, b, ca, cb):
-    """Push event (t, a, b, ca, cb) onto a heap with free capacity; returns the new size."""
-    i = n
-    n += 1
-    while i > 0:
-        p = (i - 1) >> 1
-        if ht[p] <= t:
-            break
-        ht[i] = ht[p]
-        hev[i, 0] = hev[p, 0]
-        hev[i, 1] = hev[p, 1]
-        hev[i, 2] = hev[p, 2]
-        hev[i, 3] = hev[p, 3]
-        i = p
-    ht[i] = t
-    hev[i, 0] = a
-    hev[i, 1] = b
-    hev[i, 2] = ca
-    hev[i, 3] = cb
-    return n
+# ---------------------------------------------------------------- event calendar
+class Calendar(NamedTuple):
+    """One pending event per particle; the particles that have one inside the drift form an
+    indexed binary min-heap (no stale entries; the others are not in it, ``pos = -1``).
+
+    t : time of particle i's earliest predicted event in the drift (``inf`` = none), (N,). [time]
+    partner : the other particle, or :data:`SHELL_EVENT` / :data:`NO_EVENT`, (N,). [-]
+    pcount : the partner's event counter when the event was predicted (stale test), (N,). [-]
+    heap : particle ids in heap order by ``t`` (the first n_heap entries), (N,);
+    pos : position of each particle in it or -1, (N,). [-]
+    """
+
+    t: np.ndarray
+    partner: np.ndarray
+    pcount: np.ndarray
+    heap: np.ndarray
+    pos: np.ndarray
 
 
 @njit(**JIT_FLAGS)
-def heap_grow(ht, hev, n):
-    """Copy the heap into storage of twice the capacity; returns (ht, hev)."""
-    cap = 2 * ht.shape[0] + 64
-    ht2 = np.empty(cap, dtype=np.float64)
-    hev2 = np.empty((cap, 4), dtype=np.int64)
-    ht2[:n] = ht[:n]
-    hev2[:n] = hev[:n]
-    return ht2, hev2
+def new_calendar(N):
+    """Calendar storage for ``N`` particles (filled by :func:`drift`)."""
+    return Calendar(np.full(N, np.inf), np.full(N, NO_EVENT, dtype=np.int64), np.zeros(N, dtype=np.int64),
+                    np.arange(N), np.arange(N))
 
 
 @njit(inline="always", **JIT_FLAGS)
-def heap_reserve(ht, hev, n, need):
-    """Storage with room for ``need`` events (grown outside the hot loops); returns (ht, hev)."""
-    while ht.shape[0] < need:
-        ht, hev = heap_grow(ht, hev, n)
-    return ht, hev
+def _sift_down(ct, heap, pos, k, n):
+    """Move the entry at slot ``k`` of the heap ``heap[:n]`` (keys ``ct``) down to its place."""
+    i = heap[k]
+    ti = ct[i]
+    while True:
+        c = 2 * k + 1
+        if c >= n:
+            break
+        if c + 1 < n and ct[heap[c + 1]] < ct[heap[c]]:
+            c += 1
+        j = heap[c]
+        if ct[j] >= ti:
+            break
+        heap[k] = j
+        pos[j] = k
+        k = c
+    heap[k] = i
+    pos[i] = k
 
 
-@njit(inline="always", **JIT_FLAGS)
-def heap_pop(ht, hev, n):
-    """Remove the earliest event; returns (t, a, b, ca, cb, n)."""
-    t = ht[0]
-    a = hev[0, 0]
-    b = hev[0, 1]
-    ca = hev[0, 2]
-    cb = hev[0, 3]
-    n -= 1
-    if n > 0:
-        tl = ht[n]
-        l0 = hev[n, 0]
-        l1 = hev[n, 1]
-        l2 = hev[n, 2]
-        l3 = hev[n, 3]
-        i = 0
-        while True:
-            c = 2 * i + 1
-            if c >= n:
-                break
-            if c + 1 < n and ht[c + 1] < ht[c]:
-                c += 1
-            if ht[c] >= tl:
-                break
-            ht[i] = ht[c]
-            hev[i, 0] = hev[c, 0]
-            hev[i, 1] = hev[c, 1]
-            hev[i, 2] = hev[c, 2]
-            hev[i, 3] = hev[c, 3]
-            i = c
-        ht[i] = tl
-        hev[i, 0] = l0
-        hev[i, 1] = l1
-        hev[i, 2] = l2
-        hev[i, 3] = l3
-    return t, a, b, ca, cb, n
+@njit(**JIT_FLAGS)
+def calendar_heapify(ct, heap, pos, n):
+    """Order the particles ``heap[:n]`` (their ``pos`` set) into a heap by ``ct`` (Floyd, O(n))."""
+    for k in range(n // 2 - 1, -1, -1):
+        _sift_down(ct, heap, pos, k, n)
 
 
 # ---------------------------------------------------------------- drift with events
@@ -166,19 +142,11 @@ def _advance_to(x, v, disp, pref, q, tl, i, t, gamma):
     """Fly particle ``i`` straight from its local time to ``t``; accumulate ``P = int C dt`` exactly.
 
     ``int C1 dt = v1 dtau - gamma x2_mid dtau`` over a straight segment; ``q`` accumulates
-    ``int (P2 - P2_ref) dt`` (exact trapezoid, P2 is linear) for the pair-list criterion.
+    ``int (P2 - P2_ref) dt`` (exact trapezoid, P2 is linear) for the excursion ``e_i`` (:mod:`.nlist`).
     """
     h = t - tl[i]
     if h > 0.0:
-        x2mid = x[i, 1] + 0.5 * v[i, 1] * h
-        dp2_before = disp[i, 1] - pref[i, 1]
-        disp[i, 0] += (v[i, 0] - gamma * x2mid) * h
-        disp[i, 1] += v[i, 1] * h
-        disp[i, 2] += v[i, 2] * h
-        q[i] += 0.5 * (dp2_before + disp[i, 1] - pref[i, 1]) * h
-        x[i, 0] += v[i, 0] * h
-        x[i, 1] += v[i, 1] * h
-        x[i, 2] += v[i, 2] * h
+        _fly(x, v, disp, pref, q, i, h, gamma)
         tl[i] = t
 
 
@@ -198,129 +166,43 @@ def _fly(x, v, disp, pref, q, i, h, gamma):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def drift_budget_ok(disp, pref, q, i, gamma, budget):
-    """Pair-list criterion for particle ``i``: ``|d_i| <= budget`` with ``d = P - P_ref + gamma q e1``."""
-    d1 = disp[i, 0] - pref[i, 0] + gamma * q[i]
-    d2 = disp[i, 1] - pref[i, 1]
-    d3 = disp[i, 2] - pref[i, 2]
-    return d1 * d1 + d2 * d2 + d3 * d3 <= budget * budget
+def pair_event(r1, r2, r3, g1, g2, g3, h_left):
+    """``(tau, overlap)`` of a pair at separation ``r`` (minimum image) and relative velocity ``g``
+    (same image): time to contact if it falls within ``h_left`` (else ``inf``), and the overlap
+    ``2a - |r|`` (0 when apart). [time, a]
 
-
-@njit(inline="always", **JIT_FLAGS)
-def _predict_start(x, v, a, b, delta0, L, gamma, dt, ovmax):
-    """:func:`_predict` at the start of a drift (every local time 0, the same arithmetic);
-    returns ``(t, ovmax)`` with the largest overlap seen so far, kept in a register."""
-    r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2], delta0, L)
-    g1 = v[a, 0] - v[b, 0] - k2 * gamma * L
-    g2 = v[a, 1] - v[b, 1]
-    g3 = v[a, 2] - v[b, 2]
-    c = r1 * r1 + r2 * r2 + r3 * r3 - CONTACT * CONTACT
-    if c < 0.0:
-        ov = CONTACT - math.sqrt(c + CONTACT * CONTACT)
-        if ov > ovmax:
-            ovmax = ov
-    bb = r1 * g1 + r2 * g2 + r3 * g3
-    if bb >= 0.0 or c + 2.0 * bb * dt > 0.0:
-        return np.inf, ovmax
-    return contact_time(r1, r2, r3, g1, g2, g3), ovmax
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _save(x, v, disp, q, i, mark, undo_idx, undo_val, n_saved):
-    """Record particle ``i``'s state at the start of the drift, once; returns the new count."""
-    if mark[i] != 0:
-        return n_saved
-    mark[i] = 1
-    undo_idx[n_saved] = i
-    for d in range(3):
-        undo_val[n_saved, d] = x[i, d]
-        undo_val[n_saved, 3 + d] = v[i, d]
-        undo_val[n_saved, 6 + d] = disp[i, d]
-    undo_val[n_saved, 9] = q[i]
-    return n_saved + 1
-
-
-@njit(**JIT_FLAGS)
-def _restore(x, v, disp, q, tl, mark, undo_idx, undo_val, n_saved):
-    """Put every particle touched in this drift back to its state at the start of the drift."""
-    for s in range(n_saved):
-        i = undo_idx[s]
-        for d in range(3):
-            x[i, d] = undo_val[s, d]
-            v[i, d] = undo_val[s, 3 + d]
-            disp[i, d] = undo_val[s, 6 + d]
-        q[i] = undo_val[s, 9]
-        tl[i] = 0.0
-        mark[i] = 0
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _end_excursion2(x, v, disp, pref, q, tl, i, t, gamma):
-    """``|d_i|^2`` of :func:`drift_budget_ok` as if particle ``i`` were flown to ``t`` by
-    :func:`_advance_to` (the same arithmetic; for ``h = 0`` the updates add exact zeros, so no
-    branch is needed), nothing written. [a^2]"""
-    h = t - tl[i]
-    x2mid = x[i, 1] + 0.5 * v[i, 1] * h
-    dp2_before = disp[i, 1] - pref[i, 1]
-    D0 = disp[i, 0] + (v[i, 0] - gamma * x2mid) * h
-    D1 = disp[i, 1] + v[i, 1] * h
-    D2 = disp[i, 2] + v[i, 2] * h
-    Q = q[i] + 0.5 * (dp2_before + D1 - pref[i, 1]) * h
-    d1 = D0 - pref[i, 0] + gamma * Q
-    d2 = D1 - pref[i, 1]
-    d3 = D2 - pref[i, 2]
-    return d1 * d1 + d2 * d2 + d3 * d3
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _predict(x, v, tl, a, b, delta0, L, gamma, dt, facc):
-    """Within-step contact time of list pair (a, b); ``inf`` if none before ``dt``; records overlaps.
-
-    Cheap necessary test first: contact within the remaining time ``h`` needs ``c + 2 b h <= 0``
+    Cheap necessary test first: contact within ``h_left`` needs ``c + 2 b h_left <= 0``
     (``b = r.g < 0``, ``c = r^2 - 4``), since ``|r + g t|^2 - 4 = c + 2 b t + g^2 t^2``.
     """
-    t0 = tl[a] if tl[a] > tl[b] else tl[b]
-    ha = t0 - tl[a]
-    hb = t0 - tl[b]
-    r1 = (x[a, 0] + v[a, 0] * ha) - (x[b, 0] + v[b, 0] * hb)
-    r2 = (x[a, 1] + v[a, 1] * ha) - (x[b, 1] + v[b, 1] * hb)
-    r3 = (x[a, 2] + v[a, 2] * ha) - (x[b, 2] + v[b, 2] * hb)
-    r1, r2, r3, k2 = min_image(r1, r2, r3, delta0 + gamma * L * t0, L)
-    g1 = v[a, 0] - v[b, 0] - k2 * gamma * L
-    g2 = v[a, 1] - v[b, 1]
-    g3 = v[a, 2] - v[b, 2]
     c = r1 * r1 + r2 * r2 + r3 * r3 - CONTACT * CONTACT
+    ov = 0.0
     if c < 0.0:
         ov = CONTACT - math.sqrt(c + CONTACT * CONTACT)
-        if ov > facc[1]:
-            facc[1] = ov
     bb = r1 * g1 + r2 * g2 + r3 * g3
-    if bb >= 0.0 or c + 2.0 * bb * (dt - t0) > 0.0:
-        return np.inf
-    return t0 + contact_time(r1, r2, r3, g1, g2, g3)
+    if bb >= 0.0 or c + 2.0 * bb * h_left > 0.0:
+        return np.inf, ov
+    return contact_time(r1, r2, r3, g1, g2, g3), ov
 
 
 @njit(**JIT_FLAGS)
-def drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, dt, delta0, L, gamma, e,
-          budget, virial, facc, iacc, ht, hev, log_t, log_ij, max_events, tau_inv, t_mid, t_abs0,
-          tl, mark, undo_idx, undo_val):
-    """Straight-line drift of duration ``dt`` with every list-pair collision processed exactly.
+def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
+    """Straight-line drift of duration ``h`` with every collision and shell event processed exactly.
 
-    x, v, disp : positions [a], velocities [a/time], peculiar displacements [a] (N, 3), in place.
-    pref, q : pair-list reference displacement and ``int (P2-P2_ref) dt`` (rebuild criterion).
-    count : per-particle collision counters (stale-event test), in place.
-    pair_i, pair_j, nbr_start, nbr : pair list and its CSR adjacency.
-    dt : drift duration. [time]; delta0 : Lees-Edwards offset at the start. [a]
-    L : box side [a]; gamma : shear rate [1/time]; e : restitution [-].
-    budget : largest ``|d_i|`` for which the pair list is provably complete. [a]
-    virial (3,3), facc = [energy_loss, max_overlap], iacc = [n_collisions, ..., n_logged]: accumulators.
-    ht, hev : heap storage (reused); log_t, log_ij : optional collision log (size 0 = off).
-    max_events : runaway guard on collisions in this drift. [-]
-    tau_inv : ``1/tau_p`` (0 = no drag). [1/time]
+    p : particles (:class:`.records.Particles`), in place; ``p.tl`` all 0 on entry and on return.
+    nl : neighbour list (:class:`.nlist.NeighbourList`), complete on entry (strain since ``t_b``
+        at the end of the drift at most ``cfg.s_max``); kept complete by shell events.
+    cfg : :class:`.records.KernelConfig`; acc : :class:`.records.Accumulators`, in place.
+    log : :class:`.records.EventLog` (capacity 0 = off).
+    h : drift duration. [time]
+    t_abs0 : absolute time of the start of this drift. [time]
     t_mid : time from the start of this drift to the middle of the kick-drift-kick step. [time]
-    t_abs0 : absolute time of the start of this drift (for the collision log only). [time]
-    tl, mark, undo_idx, undo_val : work storage, (N,), (N,), (N,), (N, 10): local times and
-        touched marks (all 0 on entry and on return), the undo log of touched particles.
+    cal : :class:`Calendar` storage (overwritten); cand : work array of N indices.
+
+    Calendar: every particle holds its earliest predicted event (collision with a list neighbour
+    or shell event) in an indexed heap; the earliest of all is processed. An event whose partner
+    has changed since the prediction (counter test) only makes its owner re-predict. After a
+    collision both partners re-predict, after a shell event the re-listed particle; since every
+    particle's entry is never later than its true next event, none is missed.
 
     Drag at a collision (second order with impulses): the half kicks give every particle the
     drag of half a step before and after its drift, but a pair colliding at time ``t_c`` of the
@@ -332,150 +214,311 @@ def drift(x, v, disp, pref, q, count, pair_i, pair_j, nbr_start, nbr, dt, delta0
     the corrected rule would not leave the pair receding along those lines (grazing contacts),
     the plain rule on the drift velocities is used, so overlaps are impossible.
 
-    Cost (per drift): one pass over the pair list at the start (:func:`_predict_start`: only
-    pairs in contact before ``dt`` enter the heap), a few predictions per collision, and one pass
-    over the particles at the end. Only the particles that collide change before that final
-    flight of everyone to ``dt``; their state at the start is kept in the undo log (no full
-    checkpoint). The pair-list check at ``dt`` is made for them before anything is written; the
-    others fly the straight line whose ends the caller's ``predicted_excursion`` bounded (``d_i``
-    is linear in time in free flight). On ``FLAG_STALE_LIST`` the particles are therefore
-    exactly as on entry (the caller restores its accumulators and redoes the drift).
+    Shell event of ``i`` (``|e_i| = delta_shell``): ``i`` is flown to the event, re-listed
+    (:func:`.nlist.relist`), its counter bumped and its next event predicted.
 
-    Positions are left unwrapped (consistent continuation); returns ``(flag, ht, hev)``.
+    Cost: one pass over the neighbour rows at the start (every pair once), one re-prediction
+    (a pass over one row) and O(log N) heap work per event, one pass over the particles at the
+    end. Positions are left unwrapped; returns ``(flag, nl)``.
     """
+    # records unpacked once (every use of a record field in compiled code is an atomic
+    # reference-count update; see .nlist)
+    x = p.x
+    v = p.v
+    tl = p.tl
+    disp = p.disp
+    count = p.count
+    perm = p.perm
+    pref = nl.pref
+    q = nl.q
+    nbr = nl.nbr
+    nn = nl.nn
+    ct = cal.t
+    partner = cal.partner
+    pcount = cal.pcount
+    heap = cal.heap
+    pos = cal.pos
+    virial = acc.virial
+    energy_loss = acc.energy_loss
+    n_collisions = acc.n_collisions
+    log_t = log.t
+    log_ij = log.ij
+    log_n = log.n
     N = x.shape[0]
+    L = cfg.L
+    gamma = cfg.gamma
+    e = cfg.e
+    tau_inv = cfg.tau_inv
+    delta_shell = cfg.delta_shell
+    radius = cfg.radius
+    n_cells = cfg.n_cells
+    delta0 = le_offset_at(gamma * t_abs0, L)
+    s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0
-    n = 0
-    n_saved = 0
-    ovmax = facc[1]
-    ht, hev = heap_reserve(ht, hev, 0, pair_i.shape[0] + 64)
-    for p in range(pair_i.shape[0]):
-        a = pair_i[p]
-        b = pair_j[p]
-        t, ovmax = _predict_start(x, v, a, b, delta0, L, gamma, dt, ovmax)
-        if t < dt:
-            n = heap_push(ht, hev, n, t, a, b, count[a], count[b])
-    facc[1] = ovmax
-    kvec = np.empty(3, dtype=np.float64)
-    gvec = np.empty(3, dtype=np.float64)
-    vA = np.empty(3, dtype=np.float64)
-    vB = np.empty(3, dtype=np.float64)
+    ovmax = acc.max_overlap[0]
+    shiftL = gamma * L
+    for a in range(N):
+        ct[a] = shell_time(x, v, disp, pref, q, a, gamma, delta_shell)
+        partner[a] = SHELL_EVENT
+    for a in range(N):
+        xa0 = x[a, 0]
+        xa1 = x[a, 1]
+        xa2 = x[a, 2]
+        va0 = v[a, 0]
+        va1 = v[a, 1]
+        va2 = v[a, 2]
+        for k in range(nn[a]):
+            b = nbr[a, k]
+            if b > a:
+                r1, r2, r3, k2 = min_image(xa0 - x[b, 0], xa1 - x[b, 1], xa2 - x[b, 2], delta0, L)
+                t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2], h)
+                if ov > ovmax:
+                    ovmax = ov
+                if t < ct[a]:
+                    ct[a] = t
+                    partner[a] = b
+                if t < ct[b]:
+                    ct[b] = t
+                    partner[b] = a
+    n_heap = 0  # the heap holds only the particles with an event in this drift
+    for a in range(N):
+        if ct[a] < h:
+            b = partner[a]
+            pcount[a] = count[b] if b >= 0 else 0
+            heap[n_heap] = a
+            pos[a] = n_heap
+            n_heap += 1
+        else:
+            ct[a] = np.inf
+            partner[a] = NO_EVENT
+            pos[a] = -1
+    calendar_heapify(ct, heap, pos, n_heap)
     n_events = 0
-    while n > 0:
-        t, a, b, ca, cb, n = heap_pop(ht, hev, n)
-        if ca != count[a] or cb != count[b]:
-            continue
-        n_saved = _save(x, v, disp, q, a, mark, undo_idx, undo_val, n_saved)
-        n_saved = _save(x, v, disp, q, b, mark, undo_idx, undo_val, n_saved)
-        _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
-        _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
-        if not drift_budget_ok(disp, pref, q, a, gamma, budget) or not drift_budget_ok(disp, pref, q, b, gamma, budget):
-            _restore(x, v, disp, q, tl, mark, undo_idx, undo_val, n_saved)
-            flag |= FLAG_STALE_LIST
-            return flag, ht, hev
-        r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
-                                   delta0 + gamma * L * t, L)
-        dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
-        kvec[0] = r1 / dist
-        kvec[1] = r2 / dist
-        kvec[2] = r3 / dist
-        shift = k2 * gamma * L
-        # the pair approaches along its straight-line (drift) velocities: it must collide
-        gk_drift = ((v[a, 0] - v[b, 0] - shift) * kvec[0] + (v[a, 1] - v[b, 1]) * kvec[1]
-                    + (v[a, 2] - v[b, 2]) * kvec[2])
-        if gk_drift >= 0.0:
-            continue
-        corrected = False
-        if tau_inv > 0.0:
-            # drag correction around the impulse (see docstring)
-            pre = math.exp(-(t - t_mid) * tau_inv)
-            post = 1.0 / pre
-            ua = gamma * x[a, 1]
-            ub = gamma * x[b, 1]
-            vA[0] = ua + (v[a, 0] - ua) * pre
-            vB[0] = ub + (v[b, 0] - ub) * pre
-            for d in range(1, 3):
-                vA[d] = v[a, d] * pre
-                vB[d] = v[b, d] * pre
-            gvec[0] = vA[0] - vB[0] - shift
-            gvec[1] = vA[1] - vB[1]
-            gvec[2] = vA[2] - vB[2]
-            gk, loss = collide(vA, vB, kvec, gvec, e)
-            if gk < 0.0:
-                vA[0] = ua + (vA[0] - ua) * post
-                vB[0] = ub + (vB[0] - ub) * post
-                for d in range(1, 3):
-                    vA[d] = vA[d] * post
-                    vB[d] = vB[d] * post
-                # accept only if the pair leaves contact on its new straight lines; otherwise
-                # (grazing, rare) fall back to the plain rule on the drift velocities
-                recede = ((vA[0] - vB[0] - shift) * kvec[0] + (vA[1] - vB[1]) * kvec[1]
-                          + (vA[2] - vB[2]) * kvec[2])
-                corrected = recede > 0.0
-        if not corrected:
-            for d in range(3):
-                vA[d] = v[a, d]
-                vB[d] = v[b, d]
-            gvec[0] = vA[0] - vB[0] - shift
-            gvec[1] = vA[1] - vB[1]
-            gvec[2] = vA[2] - vB[2]
-            gk, loss = collide(vA, vB, kvec, gvec, e)
-        ov = CONTACT - dist
-        if ov > facc[1]:
-            facc[1] = ov
-        J = 0.5 * (1.0 + e) * gk
-        rr = (r1, r2, r3)
-        for d in range(3):
-            v[a, d] = vA[d]
-            v[b, d] = vB[d]
-            dpa = -J * kvec[d]
-            for c in range(3):
-                virial[c, d] += rr[c] * dpa
-        facc[0] += loss
-        iacc[0] += 1
-        count[a] += 1
-        count[b] += 1
-        if iacc[2] < log_t.shape[0]:
-            log_t[iacc[2]] = t_abs0 + t
-            log_ij[iacc[2], 0] = a
-            log_ij[iacc[2], 1] = b
-            iacc[2] += 1
-        n_events += 1
-        if n_events > max_events:
-            flag |= FLAG_RUNAWAY
-            return flag, ht, hev
-        ht, hev = heap_reserve(ht, hev, n, n + (nbr_start[a + 1] - nbr_start[a]) + (nbr_start[b + 1] - nbr_start[b]))
-        for s in range(nbr_start[a], nbr_start[a + 1]):
-            c = nbr[s]
-            tc = _predict(x, v, tl, a, c, delta0, L, gamma, dt, facc)
-            if tc < dt:
-                n = heap_push(ht, hev, n, tc, a, c, count[a], count[c])
-        for s in range(nbr_start[b], nbr_start[b + 1]):
-            c = nbr[s]
-            if c != a:
-                tc = _predict(x, v, tl, b, c, delta0, L, gamma, dt, facc)
-                if tc < dt:
-                    n = heap_push(ht, hev, n, tc, b, c, count[b], count[c])
-    # pair-list check at dt for the particles that collided; the others flew the straight
-    # line whose end the caller's predicted_excursion already bounded below the budget
-    worst2 = 0.0
-    total2 = 0.0  # propagates a NaN, which max() may drop
-    for s in range(n_saved):
-        e2 = _end_excursion2(x, v, disp, pref, q, tl, undo_idx[s], dt, gamma)
-        worst2 = max(worst2, e2)
-        total2 += e2
-    if not (worst2 <= budget * budget and total2 == total2):
-        flag |= FLAG_STALE_LIST
-    if flag != 0:
-        _restore(x, v, disp, q, tl, mark, undo_idx, undo_val, n_saved)
-        if facc[1] > OVERLAP_TOL:
-            flag |= FLAG_OVERLAP
-        return flag, ht, hev
+    max_events = cfg.max_events_per_particle * N
+    yhat = nl.yhat
+    cell_of = nl.cell_of
+    head = nl.head
+    nxt = nl.nxt
+    prv = nl.prv
+    n_relist = nl.n_relist
+    delta_b = nl.delta_b[0]
+    n_shell = acc.n_shell
+    resume = -1  # a particle whose shell event waits for its row to be entered after a growth
+    while True:  # outer loop: runs again only after the neighbour list had to grow
+        nbr = nl.nbr
+        grown = -1
+        grown_m = 0
+        while True:
+            # the particles to re-predict after this event (u1 = -1: only u0), and a pair to skip
+            u1 = -1
+            skip = -1
+            if resume >= 0:
+                u0 = resume
+                resume = -1
+            else:
+                if n_heap == 0:
+                    break
+                a = heap[0]
+                t = ct[a]
+                if not t < h:
+                    break
+                b = partner[a]
+                u0 = a
+                if b == SHELL_EVENT:
+                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+                    count[a] += 1
+                    n_shell[0] += 1
+                    n_events += 1
+                    if n_events > 2 * max_events:
+                        flag |= FLAG_RUNAWAY
+                        break
+                    m = relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta_b, x, disp,
+                                    a, s0 + gamma * t, L, radius, n_cells, cand)
+                    if m < 0:  # the rows are full: grow the list outside this loop, then go on
+                        grown = a
+                        grown_m = -m - 1
+                        break
+                elif pcount[a] == count[b]:  # (else the partner changed since the prediction: re-predict a)
+                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+                    _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
+                    r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
+                                               delta0 + shiftL * t, L)
+                    dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
+                    k0 = r1 / dist
+                    k1 = r2 / dist
+                    kz = r3 / dist
+                    shift = k2 * shiftL
+                    va0 = v[a, 0]
+                    va1 = v[a, 1]
+                    va2 = v[a, 2]
+                    vb0 = v[b, 0]
+                    vb1 = v[b, 1]
+                    vb2 = v[b, 2]
+                    # the pair approaches along its straight-line (drift) velocities: it must collide
+                    gk_drift = (va0 - vb0 - shift) * k0 + (va1 - vb1) * k1 + (va2 - vb2) * kz
+                    if gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
+                        skip = b
+                    else:
+                        corrected = False
+                        if tau_inv > 0.0:
+                            # drag correction around the impulse (see docstring)
+                            pre = math.exp(-(t - t_mid) * tau_inv)
+                            post = 1.0 / pre
+                            ua = gamma * x[a, 1]
+                            ub = gamma * x[b, 1]
+                            pa0 = ua + (va0 - ua) * pre
+                            pb0 = ub + (vb0 - ub) * pre
+                            gk = (pa0 - pb0 - shift) * k0 + (va1 * pre - vb1 * pre) * k1 + (va2 * pre - vb2 * pre) * kz
+                            if gk < 0.0:
+                                J = 0.5 * (1.0 + e) * gk
+                                na0 = ua + (pa0 - J * k0 - ua) * post
+                                nb0 = ub + (pb0 + J * k0 - ub) * post
+                                na1 = (va1 * pre - J * k1) * post
+                                nb1 = (vb1 * pre + J * k1) * post
+                                na2 = (va2 * pre - J * kz) * post
+                                nb2 = (vb2 * pre + J * kz) * post
+                                # accept only if the pair leaves contact on its new straight lines; otherwise
+                                # (grazing, rare) fall back to the plain rule on the drift velocities
+                                recede = (na0 - nb0 - shift) * k0 + (na1 - nb1) * k1 + (na2 - nb2) * kz
+                                corrected = recede > 0.0
+                        if not corrected:
+                            gk = gk_drift
+                            J = 0.5 * (1.0 + e) * gk
+                            na0 = va0 - J * k0
+                            nb0 = vb0 + J * k0
+                            na1 = va1 - J * k1
+                            nb1 = vb1 + J * k1
+                            na2 = va2 - J * kz
+                            nb2 = vb2 + J * kz
+                        loss = 0.25 * (1.0 - e * e) * gk * gk
+                        ov = CONTACT - dist
+                        if ov > ovmax:
+                            ovmax = ov
+                        v[a, 0] = na0
+                        v[a, 1] = na1
+                        v[a, 2] = na2
+                        v[b, 0] = nb0
+                        v[b, 1] = nb1
+                        v[b, 2] = nb2
+                        # virial r_AB,i dp_A,j with dp_A = -J k
+                        for c in range(3):
+                            rc = r1 if c == 0 else (r2 if c == 1 else r3)
+                            virial[c, 0] -= rc * J * k0
+                            virial[c, 1] -= rc * J * k1
+                            virial[c, 2] -= rc * J * kz
+                        energy_loss[0] += loss
+                        n_collisions[0] += 1
+                        count[a] += 1
+                        count[b] += 1
+                        m = log_n[0]
+                        if m < log_t.shape[0]:
+                            log_t[m] = t_abs0 + t
+                            log_ij[m, 0] = perm[a]
+                            log_ij[m, 1] = perm[b]
+                            log_n[0] = m + 1
+                        n_events += 1
+                        if n_events > max_events:
+                            flag |= FLAG_RUNAWAY
+                            break
+                        u1 = b
+            # re-predict u0 (and u1): each one's earliest event in the drift (a collision with a
+            # list neighbour, or its shell event) into the calendar, then restore the heap order.
+            # Written out here rather than as a function taking the arrays: see .nlist on the
+            # reference counts that array arguments cost in a hot loop.
+            for w in range(2):
+                i = u0 if w == 0 else u1
+                if i < 0:
+                    break
+                sk = skip if w == 0 else -1
+                ti = tl[i]
+                xi0 = x[i, 0]
+                xi1 = x[i, 1]
+                xi2 = x[i, 2]
+                vi0 = v[i, 0]
+                vi1 = v[i, 1]
+                vi2 = v[i, 2]
+                dp2 = disp[i, 1] - pref[i, 1]
+                best = ti + shell_root(disp[i, 0] - pref[i, 0] + gamma * q[i], dp2, disp[i, 2] - pref[i, 2],
+                                       vi0 - gamma * xi1 + gamma * dp2, vi1, vi2, delta_shell)
+                who = SHELL_EVENT
+                for k in range(nn[i]):
+                    c = nbr[i, k]
+                    if c == sk:
+                        continue
+                    tc = tl[c]
+                    t0 = ti if ti > tc else tc
+                    ha = t0 - ti
+                    hb = t0 - tc
+                    r1, r2, r3, k2 = min_image((xi0 + vi0 * ha) - (x[c, 0] + v[c, 0] * hb),
+                                               (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
+                                               (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
+                                               delta0 + shiftL * t0, L)
+                    tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2], h - t0)
+                    if ov > ovmax:
+                        ovmax = ov
+                    if t0 + tp < best:
+                        best = t0 + tp
+                        who = c
+                if best < h:
+                    ct[i] = best
+                    partner[i] = who
+                    pcount[i] = count[who] if who >= 0 else 0
+                else:
+                    ct[i] = np.inf
+                    partner[i] = NO_EVENT
+                ti = ct[i]
+                kk = pos[i]
+                if kk < 0:
+                    if not ti < h:
+                        continue  # no event in this drift, not in the heap
+                    kk = n_heap  # enters at the bottom
+                    n_heap += 1
+                elif not ti < h:  # leaves the heap: its last entry takes the slot
+                    pos[i] = -1
+                    n_heap -= 1
+                    if kk == n_heap:
+                        continue
+                    i = heap[n_heap]
+                    ti = ct[i]
+                # move particle i (time ti) from slot kk to its place in the heap
+                if kk > 0 and ct[heap[(kk - 1) >> 1]] > ti:
+                    while kk > 0:  # sift up
+                        up = (kk - 1) >> 1
+                        j = heap[up]
+                        if ct[j] <= ti:
+                            break
+                        heap[kk] = j
+                        pos[j] = kk
+                        kk = up
+                else:
+                    while True:  # sift down
+                        c = 2 * kk + 1
+                        if c >= n_heap:
+                            break
+                        if c + 1 < n_heap and ct[heap[c + 1]] < ct[heap[c]]:
+                            c += 1
+                        j = heap[c]
+                        if ct[j] >= ti:
+                            break
+                        heap[kk] = j
+                        pos[j] = kk
+                        kk = c
+                heap[kk] = i
+                pos[i] = kk
+        if grown < 0:
+            break
+        need = capacity_needed(nn, grown, cand, grown_m)
+        while True:
+            nl = grow(nl, need)
+            acc.n_overflows[0] += 1
+            if attach(nl.nbr, nn, grown, cand, grown_m) == LIST_OK:
+                break
+            need = capacity_needed(nn, grown, cand, grown_m)
+        resume = grown
     for i in range(N):
-        _fly(x, v, disp, pref, q, i, dt - tl[i], gamma)
+        _fly(x, v, disp, pref, q, i, h - tl[i], gamma)
     tl[:] = 0.0
-    for s in range(n_saved):
-        mark[undo_idx[s]] = 0
-    if facc[1] > OVERLAP_TOL:
+    acc.max_overlap[0] = ovmax
+    if ovmax > OVERLAP_TOL:
         flag |= FLAG_OVERLAP
-    return flag, ht, hev
+    return flag, nl
