@@ -211,10 +211,10 @@ def engine_state(N, phi, L, seed, equilibrate_cpp):
         steps = max(1, int(math.ceil(equilibrate_cpp * float(_enskog_tau_c(params)) / state.dt)))
         state = engine.advance(state, params, steps)
     # the peer draws its own Maxwellian and rescales it to T = 1; do the same here
-    C = state.peculiar_velocity()
+    C = state.peculiar_velocity(params.shear_rate)
     T = float((C * C).sum() / (3 * N))
     v = state.v * (1.0 / math.sqrt(T))
-    state = engine.make_state(state.x, v, params, state.dt)
+    state = engine.make_state(state.x, v, state.dt)
     return params, state, init_s
 
 
@@ -227,7 +227,7 @@ def _enskog_tau_c(params):
 def engine_physics(state, params, t) -> dict:
     """Collision frequency and reduced pressure in the PEER's units from a run of length ``t``."""
     N, V = params.N, params.volume
-    C = state.peculiar_velocity()
+    C = state.peculiar_velocity(params.shear_rate)
     T = float((C * C).sum() / (3 * N))
     omega = 2.0 * state.n_collisions / (N * t)          # per particle, sheardiff time unit
     P = N / V * T + float(np.trace(state.virial)) / (3.0 * V * t)

@@ -39,7 +39,7 @@ def bench(St, phi=0.15, L=48.0, warm_strain=15.0, strain=3.0, seed=0, repeat=1, 
         t0 = time.perf_counter()
         s1 = engine.advance(s, p, n)
         wall = min(wall, time.perf_counter() - t0)
-    C = s1.peculiar_velocity()
+    C = s1.peculiar_velocity(p.shear_rate)
     return dict(St=St, N=p.N, dt=s.dt, T=float((C**2).mean()), init_s=t_init, warm_s=t_warm,
                 steps=n, wall=wall, us_per_step=wall / n * 1e6, psteps_per_s=p.N * n / wall,
                 coll_per_s=(s1.n_collisions - s.n_collisions) / wall,

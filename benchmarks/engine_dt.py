@@ -19,17 +19,18 @@ import math
 import sys
 import time
 
+from sheardiff import settings
 from sheardiff.params import SimParams
 from sheardiff.sim import engine
 
 
 def _rule_dt(p):
     dt = getattr(p, "dt", None)
-    return float(dt) if dt is not None else float(engine.time_step(p))
+    return float(settings.time_step(St=p.St, tau_p=p.tau_p, phi=p.phi, e=p.e, shear_rate=p.shear_rate, T0=p.T0, rule="paper"))  # the paper rule
 
 
-def _temperature(s):
-    C = s.peculiar_velocity()
+def _temperature(s, shear_rate=1.0):
+    C = s.peculiar_velocity(shear_rate)
     return float((C**2).mean())
 
 

@@ -464,7 +464,7 @@ def engine_warmup(params, state, strain, n_records=50, log=print):
     w0 = time.perf_counter()
     for _ in range(n_records):
         state = engine.advance(state, params, per)
-        C = np.asarray(state.peculiar_velocity())
+        C = np.asarray(state.peculiar_velocity(params.shear_rate))
         T_rec.append(float((C * C).sum() / (3 * N)))
         t_rec.append(float(state.time))
     wall = time.perf_counter() - w0
@@ -511,7 +511,10 @@ def engine_benchmark(params, state, strain_start, strain_timed, strain_observe, 
 
     gamma = params.shear_rate
     N, V = params.N, params.volume
-    dt = float(engine.time_step(params))
+    from sheardiff import settings
+
+    p = params
+    dt = float(settings.time_step(St=p.St, tau_p=p.tau_p, phi=p.phi, e=p.e, shear_rate=p.shear_rate, T0=p.T0, rule="paper"))  # the paper rule
     w0 = time.perf_counter()
     state = engine.advance(state, params, 1)  # numba compile (or cache load) excluded from timing
     compile_s = time.perf_counter() - w0
@@ -545,7 +548,7 @@ def engine_benchmark(params, state, strain_start, strain_timed, strain_observe, 
     kin = np.zeros((n_samples, 3, 3))
     for k in range(n_samples):
         state = engine.advance(state, params, per)
-        C = np.asarray(state.peculiar_velocity())
+        C = np.asarray(state.peculiar_velocity(params.shear_rate))
         kin[k] = C.T @ C / N
     t_obs = state.time - t_begin
     state_after_obs = state

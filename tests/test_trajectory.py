@@ -188,13 +188,16 @@ def test_writer_never_pickles_its_file_and_warns_about_size(tmp_path):
         x = np.random.default_rng(0).uniform(0, 12, (83, 3))
         v = np.zeros((83, 3))
         disp = np.zeros((83, 3))
-        time, step, n_collisions, L, shear_rate, N = 0.3, 3, 0, 12.0, 1.0, 83
+        time, step, n_collisions, N = 0.3, 3, 0, 83
 
-        def peculiar_velocity(self):
+        def peculiar_velocity(self, shear_rate):
             return self.v
 
+    class P:  # the parameters the writer reads
+        L, shear_rate = 12.0, 1.0
+
     with pytest.warns(RuntimeWarning, match="expected to reach"):
-        w.begin(S(), 0.1, "averaging", expected_duration=100.0)
+        w.begin(S(), P(), 0.1, "averaging", expected_duration=100.0)
     assert w.n_frames == 1 and w._file is not None
     assert pickle.loads(pickle.dumps(w))._file is None
     w.close()

@@ -149,11 +149,11 @@ class Simulation:
         warnings.warn(message, RuntimeWarning, stacklevel=4)
 
     def _temperature(self):
-        return float(np.trace(kinetic_stress(self.state.peculiar_velocity())) / 3.0)
+        return float(np.trace(kinetic_stress(self.state.peculiar_velocity(self.params.shear_rate))) / 3.0)
 
     def _frame(self):
         st = self.state
-        return Frame(time=float(st.time), C=st.peculiar_velocity(), disp=st.disp, n_collisions=int(st.n_collisions),
+        return Frame(time=float(st.time), C=st.peculiar_velocity(self.params.shear_rate), disp=st.disp, n_collisions=int(st.n_collisions),
                      virial=np.asarray(st.virial), energy_loss=float(st.energy_loss), x=st.x,
                      shear_rate=float(self.params.shear_rate))
 
@@ -174,9 +174,9 @@ class Simulation:
             return
         self.trajectory = trajectory
         if self.phase == "transient" and trajectory.transient:
-            trajectory.begin(self.state, self.chunk * self.params.dt, "transient")
+            trajectory.begin(self.state, self.params, self.chunk * self.params.dt, "transient")
         elif self.phase == "averaging":
-            trajectory.begin(self.state, self.ctx.sample_interval, "averaging", self._expected_window())
+            trajectory.begin(self.state, self.params, self.ctx.sample_interval, "averaging", self._expected_window())
 
     def _expected_window(self) -> float:
         """Expected length of the averaging window (for the trajectory size warning). [1/gamma]"""
@@ -205,7 +205,7 @@ class Simulation:
         self.phase = "transient"
         traj = self._traj()
         if traj is not None and traj.transient:
-            traj.begin(self.state, self.chunk * p.dt, "transient")
+            traj.begin(self.state, p, self.chunk * p.dt, "transient")
 
     def _transient_step(self, bar):
         """One chunk of the transient; returns True when the transient has ended."""
@@ -254,7 +254,7 @@ class Simulation:
         for s in self.samplers:
             s.start(frame, self.ctx)
         if self._traj() is not None:
-            self.trajectory.begin(self.state, self.ctx.sample_interval, "averaging", self._expected_window())
+            self.trajectory.begin(self.state, self.params, self.ctx.sample_interval, "averaging", self._expected_window())
         self.last_coll = (self.state.n_collisions, self.state.time)  # the window lasts >= freeze_time
         self.n_samples = 1
         self.phase = "averaging"

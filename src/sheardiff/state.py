@@ -28,9 +28,10 @@ class State:
         image; dp_A the momentum change of A), (3, 3). [m a^2 gamma]
     energy_loss : cumulative kinetic energy lost in collisions. [m (gamma a)^2]
     max_overlap : largest ``2a - |r|`` ever seen (must stay below 1e-9). [a]
-    dt : time step. [1/gamma]
-    shear_rate : gamma. [1/time]
-    L : box side. [a]
+    dt : the integrator's time step, initialised from ``SimParams.dt``. [1/gamma]
+
+    The box side and the shear rate are parameters (:class:`sheardiff.params.SimParams`), not
+    state: :meth:`peculiar_velocity` takes the shear rate.
     """
 
     x: np.ndarray
@@ -43,8 +44,6 @@ class State:
     energy_loss: float
     max_overlap: float
     dt: float
-    shear_rate: float
-    L: float
     # --- engine book-keeping (not part of the contract) ---
     n_rebuilds: int = 0
     n_shell: int = 0
@@ -62,10 +61,13 @@ class State:
         """Number of particles. [-]"""
         return self.x.shape[0]
 
-    def peculiar_velocity(self) -> np.ndarray:
-        """``C = v - gamma x2 e1``, (N, 3). [gamma a]"""
+    def peculiar_velocity(self, shear_rate: float) -> np.ndarray:
+        """``C = v - gamma x2 e1``, (N, 3). [gamma a]
+
+        shear_rate : gamma of the run (``SimParams.shear_rate``). [1/time]
+        """
         C = self.v.copy()
-        C[:, 0] -= self.shear_rate * self.x[:, 1]
+        C[:, 0] -= shear_rate * self.x[:, 1]
         return C
 
     def copy(self) -> "State":

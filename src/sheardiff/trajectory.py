@@ -153,17 +153,15 @@ class Trajectory:
             self._file = None
 
     # ------------------------------------------------------------------ geometry
-    @staticmethod
-    def box(state) -> tuple[float, float]:
-        """``(L, xy)`` of the state's triclinic box, ``xy = delta/L``. [a], [-]"""
-        L = float(state.L)
-        strain = float(state.shear_rate) * float(state.time)
-        return L, strain - math.floor(strain)
+    def box(self, state) -> tuple[float, float]:
+        """``(L, xy)`` of the state's triclinic box, ``xy = delta/L`` (the run's ``L`` and
+        ``shear_rate`` are given to :meth:`begin`). [a], [-]"""
+        strain = self.shear_rate * float(state.time)
+        return self.L, strain - math.floor(strain)
 
-    @classmethod
-    def centred_positions(cls, state) -> np.ndarray:
+    def centred_positions(self, state) -> np.ndarray:
         """``x - L/2`` wrapped into the triclinic cell (fractional coordinates in [-1/2, 1/2)). [a]"""
-        L, xy = cls.box(state)
+        L, xy = self.box(state)
         r = np.asarray(state.x, dtype=np.float64) - 0.5 * L
         for d in (1, 2):
             r[:, d] -= np.floor(r[:, d] / L + 0.5) * L
@@ -181,8 +179,7 @@ class Trajectory:
             dP = P - self.P_prev
             X2_old = self.X[:, 1].copy()
             self.X += dP
-            self.X[:, 0] += float(state.shear_rate) * (t - self.t_prev) * (0.5 * (X2_old + self.X[:, 1])
-                                                                            + 0.5 * float(state.L))
+            self.X[:, 0] += self.shear_rate * (t - self.t_prev) * (0.5 * (X2_old + self.X[:, 1]) + 0.5 * self.L)
         self.P_prev, self.t_prev = P.copy(), t
 
     def images(self, state, r) -> np.ndarray:
@@ -194,10 +191,12 @@ class Trajectory:
         return np.stack([ix, iy, iz], axis=1).astype(np.int32)
 
     # ------------------------------------------------------------------ frames
-    def begin(self, state, interval: float, phase: str, expected_duration: float | None = None) -> None:
+    def begin(self, state, params, interval: float, phase: str, expected_duration: float | None = None) -> None:
         """Start a phase (``"transient"`` or ``"averaging"``) whose samples are ``interval`` apart;
-        writes its first frame. expected_duration : the phase's expected length, for the size
-        warning (``None``: unknown). [1/gamma]"""
+        writes its first frame. params : the run's :class:`~sheardiff.params.SimParams` (box side
+        ``L`` [a], ``shear_rate`` [1/time]). expected_duration : the phase's expected length, for
+        the size warning (``None``: unknown). [1/gamma]"""
+        self.L, self.shear_rate = float(params.L), float(params.shear_rate)
         self.phase = phase
         self.interval = float(interval)
         self.stride = max(1, int(round(self.every / self.interval))) if self.interval > 0 else 1
@@ -255,11 +254,11 @@ class Trajectory:
         fr.particles.velocity = np.asarray(state.v, dtype=np.float32)
         fr.particles.diameter = np.full(N, 2.0, dtype=np.float32)
         fr.log["sheardiff/time"] = np.array([t], dtype=np.float64)
-        fr.log["sheardiff/strain"] = np.array([float(state.shear_rate) * t], dtype=np.float64)
+        fr.log["sheardiff/strain"] = np.array([self.shear_rate * t], dtype=np.float64)
         fr.log["sheardiff/le_offset"] = np.array([xy * L], dtype=np.float64)
         fr.log["sheardiff/averaging"] = np.array([1 if self.phase == "averaging" else 0], dtype=np.uint8)
         fr.log["sheardiff/n_collisions"] = np.array([int(state.n_collisions)], dtype=np.int64)
-        fr.log["particles/sheardiff/peculiar_velocity"] = np.asarray(state.peculiar_velocity(), dtype=np.float32)
+        fr.log["particles/sheardiff/peculiar_velocity"] = np.asarray(state.peculiar_velocity(self.shear_rate), dtype=np.float32)
         fr.log["particles/sheardiff/peculiar_displacement"] = np.asarray(state.disp, dtype=np.float32)
         counts = self.collision_counts(state)
         if self.n_frames == 0:

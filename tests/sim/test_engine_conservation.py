@@ -54,7 +54,7 @@ def test_sheared_elastic_gas_without_drag_conserves_peculiar_momentum_across_bou
     s0.v += np.array(drift)
     s = _run_until(s0, p, 20_000)
     assert s.n_collisions >= 20_000 and s.max_overlap < 1e-9
-    C0, C = s0.peculiar_velocity(), s.peculiar_velocity()
+    C0, C = s0.peculiar_velocity(p.shear_rate), s.peculiar_velocity(p.shear_rate)
     # the gas heats in shear without drag and particles cross x2 = 0, L: C really changed
     assert _kinetic_energy(C) > 1.2 * _kinetic_energy(C0)
     crossed = np.abs(s.disp[:, 1] + s0.x[:, 1] - s.x[:, 1]) > 0.5 * p.L

@@ -29,7 +29,7 @@ def test_no_overlap_in_short_sheared_runs(phi, St):
 def test_no_overlap_with_strong_drag_and_inelastic_grazing_contacts():
     """Regression: the drag correction at an impulse must never leave a pair approaching at
     contact (grazing, e small, St = 1); the plain rule is the fallback."""
-    p = SimParams(phi=0.45, St=1.0, e=0.3, L=12.0, T0=1.0)
+    p = SimParams(phi=0.45, St=1.0, e=0.3, L=12.0, T0=1.0, dt_rule="paper")  # 400 short steps
     s = engine.advance(engine.init(p), p, 400)
     assert s.max_overlap < 1e-9
     assert brute_force_pairs(s.x, p.L, le_offset(s.time * p.shear_rate, p.L), 2.0 - 1e-9) == set()
@@ -54,7 +54,7 @@ def equilibrium_gas(phi, L, t_run, seed=0, warm_collisions=10.0):
     for _ in range(n_blocks):
         s1 = engine.advance(s, p, steps)
         dt = s1.time - s.time
-        C = s1.peculiar_velocity()
+        C = s1.peculiar_velocity(p.shear_rate)
         T = (C**2).sum() / (3 * (N - 1))
         nc = s1.n_collisions - s.n_collisions
         vir = np.trace(s1.virial - s.virial) / 3.0
@@ -76,8 +76,8 @@ def test_equilibrium_gas_collision_frequency_and_pressure(phi):
     # elastic collisions without drag or shear conserve the kinetic energy of the whole gas
     # (to roundoff over thousands of collisions); measured, not the engine's own loss counter
     assert s.n_collisions > 20 * s.N
-    ke0 = 0.5 * (s0.peculiar_velocity() ** 2).sum()
-    ke1 = 0.5 * (s.peculiar_velocity() ** 2).sum()
+    ke0 = 0.5 * (s0.peculiar_velocity(0.0) ** 2).sum()
+    ke1 = 0.5 * (s.peculiar_velocity(0.0) ** 2).sum()
     assert abs(ke1 - ke0) < 1e-11 * ke0, (ke0, ke1)
     assert abs(f / fr - 1) < max(4 * fe / fr, 0.03), (f, fe, fr)
     assert abs(P / Pr - 1) < max(4 * Pe / Pr, 0.03), (P, Pe, Pr)
@@ -111,17 +111,17 @@ def test_equilibrium_gas_to_one_percent(phi):
 
 def shear_energy_balance(St, e, phi=0.15, L=12.0, seed=4, t_warm=20.0, t_avg=40.0, dt_factor=50.0):
     """Terms of d(KE_pec)/dt = -gamma V (n T12 + Pc12) - 3 N T / tau_p - collisional loss rate."""
-    p = SimParams(phi=phi, St=St, e=e, L=L, T0=1.0, seed=seed, dt_factor=dt_factor)
+    p = SimParams(phi=phi, St=St, e=e, L=L, T0=1.0, seed=seed, dt_factor=dt_factor, dt_rule="paper")
     s = engine.init(p)
     s = engine.advance(s, p, int(t_warm / s.dt))
     every = 5
     n_samp = int(t_avg / s.dt / every)
     s0 = s
-    ke0 = 0.5 * (s.peculiar_velocity() ** 2).sum()
+    ke0 = 0.5 * (s.peculiar_velocity(p.shear_rate) ** 2).sum()
     # trapezoid in time of the kinetic terms, sampled every `every` steps
     samples = []
     def kin(st):
-        C = st.peculiar_velocity()
+        C = st.peculiar_velocity(p.shear_rate)
         return (C[:, 0] * C[:, 1]).sum(), (C**2).sum()
     samples.append(kin(s))
     for k in range(n_samp):
@@ -135,7 +135,7 @@ def shear_energy_balance(St, e, phi=0.15, L=12.0, seed=4, t_warm=20.0, t_avg=40.
     production = -gamma * (mean[0] + (s.virial[1, 0] - s0.virial[1, 0]) / span) / V
     drag = mean[1] / p.tau_p / V
     loss = (s.energy_loss - s0.energy_loss) / span / V
-    ke1 = 0.5 * (s.peculiar_velocity() ** 2).sum()
+    ke1 = 0.5 * (s.peculiar_velocity(p.shear_rate) ** 2).sum()
     dke = (ke1 - ke0) / span / V
     return production, drag, loss, dke, s
 
@@ -187,7 +187,7 @@ def _steady_T(dt, t_warm=25.0, t_avg=60.0):
     T = []
     for _ in range(int(t_avg / (every * dt))):
         s = engine.advance(s, p, every)
-        T.append((s.peculiar_velocity() ** 2).mean())
+        T.append((s.peculiar_velocity(p.shear_rate) ** 2).mean())
     T = np.array(T[: len(T) // 10 * 10]).reshape(10, -1).mean(axis=1)
     return T.mean(), T.std(ddof=1) / math.sqrt(10)
 
@@ -196,7 +196,7 @@ def _steady_T(dt, t_warm=25.0, t_avg=60.0):
 def test_steady_temperature_in_shear_is_converged_in_dt():
     """Steady T at St = 5, phi = 0.15 with the rule's dt and with 4x and 20x longer steps agree
     within statistics (collisions are exact; only the drag splitting depends on dt)."""
-    dt_rule = engine.time_step(SimParams(phi=0.15, St=5.0, L=24.0))
+    dt_rule = SimParams(phi=0.15, St=5.0, L=24.0, dt_rule="paper").dt
     ref, ref_err = _steady_T(dt_rule)
     for factor in (4.0, 20.0):
         T, err = _steady_T(factor * dt_rule)

@@ -30,10 +30,10 @@ def test_lattice_has_spacing_at_least_contact_and_room_for_phi_max():
 def test_initial_velocities_follow_the_fluid_or_a_zero_momentum_maxwellian():
     p0 = SimParams(phi=0.2, St=5.0, L=12.0)
     s0 = engine.init(p0)
-    np.testing.assert_allclose(s0.peculiar_velocity(), 0.0, atol=1e-14)
+    np.testing.assert_allclose(s0.peculiar_velocity(p0.shear_rate), 0.0, atol=1e-14)
     p1 = SimParams(phi=0.2, St=5.0, L=20.0, T0=2.0)
     s1 = engine.init(p1)
-    C = s1.peculiar_velocity()
+    C = s1.peculiar_velocity(p1.shear_rate)
     np.testing.assert_allclose(C.sum(axis=0), 0.0, atol=1e-10)
     T = (C**2).mean()
     assert abs(T - 2.0) < 4 * 2.0 * math.sqrt(2.0 / (3 * p1.N))
@@ -53,7 +53,7 @@ def test_run_is_bit_identical_for_a_seed_and_differs_for_another():
 
 
 def test_advance_does_not_modify_its_input_and_composes():
-    p = SimParams(phi=0.2, St=3.5, L=12.0, T0=0.5, seed=2)
+    p = SimParams(phi=0.2, St=3.5, L=12.0, T0=0.5, seed=2, dt_rule="paper")  # 100 short steps: no chaos yet
     s = engine.init(p)
     x0 = s.x.copy()
     a = engine.advance(s, p, 100)

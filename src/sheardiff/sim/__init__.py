@@ -1,9 +1,9 @@
 """Discrete particle simulation: numba kernels (box, cells, nlist, drag, collide, seed), the
 kernel records (records) and the engine.
 
-Public entry points live in :mod:`sheardiff.sim.engine`: ``init``, ``advance`` (and, until the
-time-step rule moves to ``sheardiff.settings``, ``time_step``). Import order has no cycle:
-``seed`` and the kernels import nothing from the engine or from ``sheardiff.theory``.
+Public entry points live in :mod:`sheardiff.sim.engine`: ``init``, ``advance``. The time step
+comes in ``SimParams.dt`` (rules in ``sheardiff.settings``). Import order has no cycle: ``seed``
+and the kernels import nothing from the engine, and nothing in ``sim/`` imports ``sheardiff.theory``.
 
 numba's on-disk cache (``cache=True``) keys a kernel on its *own* source file only, but the
 engine kernel inlines functions from the other files of this package. So that an edit of, say,

@@ -1,7 +1,9 @@
-"""Engine: ``init(params) -> State``, ``advance(state, params, n) -> State`` (and ``time_step``).
+"""Engine: ``init(params) -> State``, ``advance(state, params, n) -> State``.
 
-One step of length dt is a kick-drift-kick (Strang) splitting of the paper's model (SPEC
-section 2, paper Eq. (1)-(2)):
+One step of length dt (``SimParams.dt``: the engine takes the step, the rules that choose it live
+in :mod:`sheardiff.settings`) is a kick-drift-kick (Strang) splitting of the paper's model (paper
+section II: the law of motion ``dv/dt = (u - v)/tau_p`` with binary hard-sphere collisions;
+docs/theory.md, sections 1-2):
 
 1. half kick: exact drag relaxation at fixed x, ``C <- C exp(-dt/(2 tau_p))`` (:mod:`.drag`);
 2. drift: straight-line free flight for dt with every collision processed exactly, in time
@@ -62,33 +64,6 @@ RESORT_RELISTS = 20.0
 #: Melting of a lattice (no drag, no shear, T = 1): time step and steps per ``advance`` call. [1/gamma, -]
 MELT_DT = 0.1
 MELT_CHUNK = 10
-
-
-def time_step(params: SimParams) -> float:
-    """(Transitional: the rule moves to ``sheardiff.settings``; used only when ``params`` has no ``dt``.)
-
-    Time step ``dt = min(tau_p, tau_c)/dt_factor`` capped at ``0.05 a / v_scale`` (SPEC section 2). [1/gamma]
-
-    ``tau_c = theory.a_priori_tau_c(St, phi, e, shear_rate, T0)``; ``v_scale`` is the largest of
-    ``sqrt(T0)``, ``gamma a`` and the speed ``sqrt(T)`` implied by ``tau_c`` through the Enskog
-    relation ``tau_c = a sqrt(pi) / (12 phi g0 sqrt(T))``.
-    """
-    from sheardiff import theory
-
-    tau_c = float(theory.a_priori_tau_c(params.St, params.phi, params.e, params.shear_rate, params.T0))
-    tau_p = float(params.tau_p)
-    base = min(tau_p, tau_c) if math.isfinite(tau_p) else tau_c
-    dt = base / params.dt_factor
-    g0 = float(theory.g0(params.phi, "carnahan-starling"))
-    sqrtT_implied = math.sqrt(math.pi) / (12.0 * params.phi * g0 * tau_c)
-    v_scale = max(math.sqrt(params.T0), params.shear_rate * 1.0, sqrtT_implied)
-    return float(min(dt, MAX_MOVE_PER_STEP / v_scale))
-
-
-def _step_of(params: SimParams) -> float:
-    """The run's time step: ``params.dt`` when the parameters carry one, else :func:`time_step`. [1/gamma]"""
-    dt = getattr(params, "dt", None)
-    return float(dt) if dt is not None else time_step(params)
 
 
 @njit(**JIT_FLAGS)
@@ -262,22 +237,21 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     return s
 
 
-def make_state(x, v, params: SimParams, dt: float, shear_rate: float | None = None) -> State:
-    """Fresh State at t = 0 from positions and velocities (copied). [-]"""
+def make_state(x, v, dt: float) -> State:
+    """Fresh State at t = 0 from positions [a] and velocities [gamma a] (copied), time step ``dt``. [1/gamma]"""
     x = np.ascontiguousarray(x, dtype=np.float64).copy()
     v = np.ascontiguousarray(v, dtype=np.float64).copy()
     N = x.shape[0]
     return State(x=x, v=v, disp=np.zeros((N, 3)), time=0.0, step=0, n_collisions=0,
-                 virial=np.zeros((3, 3)), energy_loss=0.0, max_overlap=0.0, dt=float(dt),
-                 shear_rate=float(params.shear_rate if shear_rate is None else shear_rate), L=float(params.L))
+                 virial=np.zeros((3, 3)), energy_loss=0.0, max_overlap=0.0, dt=float(dt))
 
 
 def melt(x, params: SimParams, rng, collisions_per_particle: float = _seed.MELT_COLLISIONS) -> np.ndarray:
     """Melt a configuration with this engine's exact hard-sphere dynamics (no drag, no shear,
     Maxwellian ``T = 1`` from ``rng``, ``dt = MELT_DT``) for ``collisions_per_particle``
     collisions per particle; returns the wrapped positions. [a]"""
-    mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, e=1.0)
-    s = make_state(x, _seed.maxwellian(x.shape[0], 1.0, rng), mp, MELT_DT)
+    mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, e=1.0, dt=MELT_DT)
+    s = make_state(x, _seed.maxwellian(x.shape[0], 1.0, rng), MELT_DT)
     target = 0.5 * collisions_per_particle * x.shape[0]
     while s.n_collisions < target:
         s = advance(s, mp, MELT_CHUNK)
@@ -285,17 +259,18 @@ def melt(x, params: SimParams, rng, collisions_per_particle: float = _seed.MELT_
 
 
 def init(params: SimParams) -> State:
-    """Initial state (SPEC section 2): non-overlapping random positions, then velocities.
+    """Initial state (paper section II: random non-overlapping positions, velocities of the local
+    fluid; ``T0 > 0`` is an extension): positions, then velocities.
 
     Positions: random sequential addition at low phi, above a random subset of a lattice melted
     by :func:`melt` (:mod:`.seed`); velocities equal the local fluid velocity (``T0 = 0``) or the
     fluid velocity plus a Maxwellian at ``T0`` with zero total peculiar momentum. Bit-identical
     from ``(params, seed)`` (numpy ``Generator(PCG64(seed))``). The time step is ``params.dt``
-    where the parameters carry one, else :func:`time_step`.
+    (chosen above the engine, by the rules of :mod:`sheardiff.settings`).
     """
     rng = np.random.Generator(np.random.PCG64(params.seed))
     x = _seed.initial_positions(params.N, params.L, params.phi_realised, rng)
     if _seed.needs_melting(params.phi_realised):
         x = melt(x, params, rng)
     v = _seed.initial_velocities(x, params.shear_rate, params.T0, rng)
-    return make_state(x, v, params, _step_of(params))
+    return make_state(x, v, float(params.dt))

@@ -1,4 +1,5 @@
-"""Initial configurations (SPEC section 2): non-overlapping positions up to phi = 0.45, velocities.
+"""Initial configurations (paper section II: particles seeded at random positions): non-overlapping
+positions up to phi = 0.45, velocities.
 
 - ``phi <= RSA_PHI_MAX``: random sequential addition (uniform trial positions, rejected when
   closer than ``2a (1 + 1e-9)`` to a placed sphere; cell grid of side >= 2a).
