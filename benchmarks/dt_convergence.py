@@ -3,8 +3,8 @@
 Collisions are exact inside a step, so the time step only controls the Strang splitting of the
 drag. For each (St, phi) point the same run (same seed, same sizes) is made with
 ``dt_rule="paper"`` (section II: ``dt = min(tau_p, tau_c)/50``) and ``dt_rule="accuracy"``
-(``dt = tau_p/20``, capped at a strain of 0.25 per step), and optionally at ``tau_p/10`` and
-``tau_p/40`` (``--extra``). Printed per point: T, tau_c, D22, D33 with their errors for each rule,
+(``dt = tau_p/40``, capped at a strain of 0.25 per step), and optionally at ``tau_p/20`` and
+``tau_p/80`` (``--extra``). Printed per point: T, tau_c, D22, D33 with their errors for each rule,
 the difference in combined standard errors, the wall time and the wall time per collision.
 
 Usage: python benchmarks/dt_convergence.py [--St 1 3.5 10] [--phi 0.05 0.30 0.45] [--L 32]
@@ -43,7 +43,7 @@ def main(argv=None):
     ap.add_argument("--L", type=float, default=32.0)
     ap.add_argument("--collisions-per-particle", type=float, default=300.0)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--extra", action="store_true", help="also dt = tau_p/10 and tau_p/40")
+    ap.add_argument("--extra", action="store_true", help="also dt = tau_p/20 and tau_p/80")
     ap.add_argument("--json", default=None, help="write the rows to this file")
     a = ap.parse_args(argv)
     import sheardiff
@@ -54,8 +54,8 @@ def main(argv=None):
         for phi in a.phi:
             rules = {"paper": {"dt_rule": "paper"}, "accuracy": {"dt_rule": "accuracy"}}
             if a.extra:
-                rules["tau_p/10"] = {"dt": min(St / 10.0, 0.25)}
-                rules["tau_p/40"] = {"dt": St / 40.0}
+                rules["tau_p/20"] = {"dt": min(St / 20.0, 0.25)}
+                rules["tau_p/80"] = {"dt": St / 80.0}
             res = {name: run(St, phi, a.L, a.collisions_per_particle, a.seed, **kw) for name, kw in rules.items()}
             ref = res["paper"]
             for name, r in res.items():

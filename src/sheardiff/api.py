@@ -37,7 +37,7 @@ def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float
     T0 : initial granular temperature (default 0). [(gamma a)^2]
     seed : RNG seed (default 0). [-]
     collisions_per_particle : collisions each particle has during the averaging (default 600). [-]
-    dt_rule : ``"accuracy"`` (default: ``dt = tau_p/20``) or ``"paper"`` (``min(tau_p, tau_c)/50``). [-]
+    dt_rule : ``"accuracy"`` (default: ``dt = tau_p/40``) or ``"paper"`` (``min(tau_p, tau_c)/50``). [-]
     dt : the time step instead of a rule. [1/gamma]
     dt_factor : the paper rule's divisor (default 50). [-]
     tau_p : particle relaxation time in ``(0, inf]`` instead of ``St``. [1/gamma]

@@ -72,7 +72,7 @@ class SimParams:
     collisions_per_particle : collisions each particle experiences during averaging. [-]
     dt_factor : the paper rule's ``dt = min(tau_p, tau_c) / dt_factor`` (section II: 50). [-]
     dt_rule : how the time step is chosen when ``dt`` is not given: ``"accuracy"`` (default,
-        ``tau_p / 20``) or ``"paper"`` (section II); see :mod:`sheardiff.settings`.
+        ``tau_p / 40``) or ``"paper"`` (section II); see :mod:`sheardiff.settings`.
     dt : the time step; ``None`` = chosen by ``dt_rule`` (the field then holds the chosen value). [1/gamma]
     skin : pair-list skin beyond contact ``2a``. [a]
     max_time : hard cap on simulated time, transient included; ``None`` = no cap. [1/gamma]

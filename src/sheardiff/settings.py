@@ -65,9 +65,10 @@ DT_RULES = ("accuracy", "paper")
 DEFAULT_DT_RULE = "accuracy"
 #: Section II: ``dt = min(tau_p, tau_c) / 50``. [-]
 PAPER_DT_FACTOR = 50.0
-#: Accuracy rule: steps per drag relaxation time (splitting error ~ (1/20)^2, below the error
-#: bars of a paper point; see benchmarks/dt_convergence.py). [-]
-DRAG_STEPS_PER_TAU_P = 20.0
+#: Accuracy rule: steps per drag relaxation time. Measured at St 5, phi 0.15, L 48 (same seed):
+#: dt = tau_p/20 moved T by +1.2 % and D22 by +2.4 % (1.5-2 error bars) against the paper's rule,
+#: tau_p/40 and tau_p/80 did not (benchmarks/dt_convergence.py). [-]
+DRAG_STEPS_PER_TAU_P = 40.0
 #: Accuracy rule without drag: step as a fraction of the a-priori collision time. [-]
 NO_DRAG_STEP_TAU_C = 0.5
 #: Accuracy rule in shear: largest strain per step. [-]

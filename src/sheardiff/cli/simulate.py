@@ -130,7 +130,7 @@ def format_summary(result) -> str:
 @click.option("--collisions-per-particle", "collisions_per_particle", default="600", show_default=True,
               metavar="FLOAT", help="Collisions per particle during the averaging.")
 @click.option("--dt-rule", "dt_rule", default="accuracy", show_default=True, type=click.Choice(["accuracy", "paper"]),
-              help="Time step: 'accuracy' = tau_p/20 (collisions are exact inside a step); "
+              help="Time step: 'accuracy' = tau_p/40 (collisions are exact inside a step); "
                    "'paper' = min(tau_p, tau_c)/dt-factor (section II).")
 @click.option("--dt", "dt", default=None, metavar="FLOAT", help="Time step instead of --dt-rule.")
 @click.option("--dt-factor", "dt_factor", default="50", show_default=True, metavar="FLOAT",

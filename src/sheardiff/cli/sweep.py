@@ -47,7 +47,7 @@ def _one_line_store_warnings():
 def sweep_options(f):
     """Options shared by ``sweep`` and ``reproduce`` (store, scheduler, workers, time-step rule)."""
     f = click.option("--dt-rule", "dt_rule", type=click.Choice(DT_RULES), default=DEFAULT_DT_RULE, show_default=True,
-                     help="Time-step rule: 'accuracy' = tau_p/20 (collisions are exact inside a step), "
+                     help="Time-step rule: 'accuracy' = tau_p/40 (collisions are exact inside a step), "
                           "'paper' = min(tau_p, tau_c)/50 (section II).")(f)
     f = click.option("--workers", type=int, default=None,
                      help="LocalCluster worker processes (1 thread each); default: all cores.")(f)
