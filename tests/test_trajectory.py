@@ -118,10 +118,10 @@ def test_image_flags_unwrap_x2_x3_to_the_peculiar_displacement(traj_run):
 def test_per_particle_collision_counts_sum_to_twice_the_collisions(traj_run):
     _, frames, _ = traj_run
     for fr in (frames[0], frames[-1]):
-        counts = fr.log.get("particles/sheardiff/collisions")
-        if counts is None:
-            pytest.skip("the engine keeps no per-particle collision counter (documented in sheardiff.trajectory)")
+        counts = fr.log["particles/sheardiff/collisions"]
+        assert counts.shape == (fr.particles.N,) and counts.min() >= 0
         assert counts.sum() == 2 * fr.log["sheardiff/n_collisions"][0]
+    assert frames[-1].log["particles/sheardiff/collisions"].sum() > frames[0].log["particles/sheardiff/collisions"].sum()
 
 
 def test_peculiar_velocity_is_velocity_minus_the_shear_flow(traj_run):

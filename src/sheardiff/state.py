@@ -49,6 +49,8 @@ class State:
     n_shell: int = 0
     n_subdrifts: int = 0
     n_overflows: int = 0
+    #: cumulative collisions of each particle, (N,) int64, original order (None before the first advance)
+    collisions: np.ndarray = field(default=None, repr=False)
     #: neighbour lists in the kernel's order (``sheardiff.sim.nlist.NeighbourList``) or None
     nlist: tuple = field(default=None, repr=False)
     #: the geometry ``nlist`` was built for (``sheardiff.sim.nlist.ShellGeometry``) or None

@@ -23,15 +23,9 @@ What a frame holds (``gsd.hoomd.Frame``):
   ``sheardiff/le_offset`` (delta) [a], ``sheardiff/averaging`` (0 transient, 1 averaging window),
   ``sheardiff/n_collisions`` (cumulative, whole box) [-] and the per-particle
   ``particles/sheardiff/peculiar_velocity`` C [gamma a],
-  ``particles/sheardiff/peculiar_displacement`` P [a] and, where the engine keeps one,
-  ``particles/sheardiff/collisions`` (cumulative collisions of each particle, int32).
-
-The State contract (:mod:`sheardiff.state`) has no per-particle collision counter; the current
-engine keeps one in its book-keeping (``State.count``, used to recognise stale events). It is
-written when present and consistent (its sum is ``2 n_collisions``; zeros before the first
-collision); otherwise the frames carry the box total alone. The choice is made at the first
-frame (gsd needs a log entry in every frame or none); a later frame without a consistent counter
-holds -1 for every particle.
+  ``particles/sheardiff/peculiar_displacement`` P [a] and
+  ``particles/sheardiff/collisions`` (cumulative collisions of each particle, ``State.collisions``,
+  int32; its sum is ``2 n_collisions``).
 
 When frames are written: every ``stride`` samples of the run, ``stride = max(1,
 round(every / sample_interval))``; the run's steps are never changed by a trajectory, so the
@@ -224,15 +218,12 @@ class Trajectory:
 
     @staticmethod
     def collision_counts(state):
-        """Cumulative collisions of each particle, int32 (N,), or ``None`` where the state has no
-        consistent counter (module docstring); zeros before the first collision. [-]"""
-        N = state.N
-        count = getattr(state, "count", None)
-        if count is not None and np.shape(count) == (N,) and int(np.sum(count)) == 2 * int(state.n_collisions):
-            return np.asarray(count, dtype=np.int32)
-        if int(state.n_collisions) == 0:
-            return np.zeros(N, dtype=np.int32)
-        return None
+        """Cumulative collisions of each particle (``State.collisions``), int32 (N,); zeros before
+        the first engine call. [-]"""
+        counts = getattr(state, "collisions", None)
+        if counts is None:
+            return np.zeros(state.N, dtype=np.int32)
+        return np.asarray(counts, dtype=np.int32)
 
     def _write(self, state) -> None:
         t = float(state.time)
@@ -260,11 +251,7 @@ class Trajectory:
         fr.log["sheardiff/n_collisions"] = np.array([int(state.n_collisions)], dtype=np.int64)
         fr.log["particles/sheardiff/peculiar_velocity"] = np.asarray(state.peculiar_velocity(self.shear_rate), dtype=np.float32)
         fr.log["particles/sheardiff/peculiar_displacement"] = np.asarray(state.disp, dtype=np.float32)
-        counts = self.collision_counts(state)
-        if self.n_frames == 0:
-            self.with_counts = counts is not None
-        if self.with_counts:  # a log entry of frame 0 must be in every frame (gsd falls back to frame 0)
-            fr.log["particles/sheardiff/collisions"] = counts if counts is not None else np.full(N, -1, np.int32)
+        fr.log["particles/sheardiff/collisions"] = self.collision_counts(state)
         f = self._open()
         f.append(fr)
         f.flush()

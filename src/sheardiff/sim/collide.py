@@ -228,6 +228,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     tl = p.tl
     disp = p.disp
     count = p.count
+    collisions = p.collisions
     perm = p.perm
     pref = nl.pref
     q = nl.q
@@ -410,6 +411,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         n_collisions[0] += 1
                         count[a] += 1
                         count[b] += 1
+                        collisions[a] += 1
+                        collisions[b] += 1
                         m = log_n[0]
                         if m < log_t.shape[0]:
                             log_t[m] = t_abs0 + t

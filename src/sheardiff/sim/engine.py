@@ -77,6 +77,8 @@ def _global_rebuild(p, nl, cfg, acc, t):
             arr[:, :] = tmp
         tmp_i = p.perm[order]
         p.perm[:] = tmp_i
+        tmp_c = p.collisions[order]
+        p.collisions[:] = tmp_c
     p.count[:] = 0
     nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells)
     acc.n_overflows[0] += n_over
@@ -200,7 +202,9 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     perm = s.perm
     # the kernel works in its own (sorted) order; gather the public arrays into it
     p = Particles(x=s.x[perm], v=s.v[perm], disp=s.disp[perm], perm=perm,
-                  count=np.zeros(N, dtype=np.int64), tl=np.zeros(N))
+                  count=np.zeros(N, dtype=np.int64),
+                  collisions=(np.zeros(N, dtype=np.int64) if s.collisions is None else s.collisions[perm]),
+                  tl=np.zeros(N))
     acc = Accumulators(virial=np.ascontiguousarray(s.virial, dtype=np.float64),
                        energy_loss=np.array([s.energy_loss]), max_overlap=np.array([s.max_overlap]),
                        n_collisions=np.array([s.n_collisions], dtype=np.int64),
@@ -214,7 +218,7 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
         raise RuntimeError(f"engine stopped at step {s.step + done} (t = {s.time + done * s.dt:.6g}): "
                            f"{_flag_message(flag)}")
     # scatter back into the original particle order
-    for name, arr in (("x", p.x), ("v", p.v), ("disp", p.disp)):
+    for name, arr in (("x", p.x), ("v", p.v), ("disp", p.disp), ("collisions", p.collisions)):
         out = np.empty_like(arr)
         out[p.perm] = arr
         setattr(s, name, out)

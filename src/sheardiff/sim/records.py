@@ -33,6 +33,7 @@ class Particles(NamedTuple):
     disp : peculiar displacement ``P = int C dt``, (N, 3). [a]
     perm : original particle index of each row, (N,). [-]
     count : per-particle event counters (stale-event test of the calendar), (N,). [-]
+    collisions : cumulative collisions of each particle, (N,). [-]
     tl : local time of ``x`` inside the current drift (0 outside), (N,). [1/gamma]
     """
 
@@ -41,6 +42,7 @@ class Particles(NamedTuple):
     disp: np.ndarray
     perm: np.ndarray
     count: np.ndarray
+    collisions: np.ndarray
     tl: np.ndarray
 
 
