@@ -3,7 +3,7 @@
 Collisions are exact inside a step, so the time step only controls the Strang splitting of the
 drag. For each (St, phi) point the same run (same seed, same sizes) is made with
 ``dt_rule="paper"`` (section II: ``dt = min(tau_p, tau_c)/50``) and ``dt_rule="accuracy"``
-(``dt = tau_p/40``, capped at a strain of 0.25 per step), and optionally at ``tau_p/20`` and
+(``dt = tau_p/40``, capped at a strain of 0.125 per step), and optionally at ``tau_p/20`` and
 ``tau_p/80`` (``--extra``). Printed per point: T, tau_c, D22, D33 with their errors for each rule,
 the difference in combined standard errors, the wall time and the wall time per collision.
 
@@ -54,7 +54,7 @@ def main(argv=None):
         for phi in a.phi:
             rules = {"paper": {"dt_rule": "paper"}, "accuracy": {"dt_rule": "accuracy"}}
             if a.extra:
-                rules["tau_p/20"] = {"dt": min(St / 20.0, 0.25)}
+                rules["tau_p/20"] = {"dt": min(St / 20.0, 0.125)}
                 rules["tau_p/80"] = {"dt": St / 80.0}
             res = {name: run(St, phi, a.L, a.collisions_per_particle, a.seed, **kw) for name, kw in rules.items()}
             ref = res["paper"]

@@ -23,7 +23,7 @@ def test_accuracy_rule_resolves_the_drag_time_and_caps_the_strain():
     assert p.dt == pytest.approx(1.0 / settings.DRAG_STEPS_PER_TAU_P)
     p = SimParams(St=10.0, phi=0.1)  # tau_p/20 = 0.5 > the strain cap
     assert p.dt == pytest.approx(settings.MAX_STRAIN_PER_STEP)
-    p = SimParams(St=1.0, phi=0.1, shear_rate=4.0)  # tau_p = 0.25: dt = tau_p/20 in the strain cap
+    p = SimParams(St=1.0, phi=0.1, shear_rate=4.0)  # tau_p = 0.25: dt = tau_p/40 inside the strain cap
     assert p.dt == pytest.approx(0.25 / settings.DRAG_STEPS_PER_TAU_P)
 
 

@@ -71,8 +71,10 @@ PAPER_DT_FACTOR = 50.0
 DRAG_STEPS_PER_TAU_P = 40.0
 #: Accuracy rule without drag: step as a fraction of the a-priori collision time. [-]
 NO_DRAG_STEP_TAU_C = 0.5
-#: Accuracy rule in shear: largest strain per step. [-]
-MAX_STRAIN_PER_STEP = 0.25
+#: Accuracy rule in shear: largest strain per step. At St 10, phi 0.30, L 48 a strain of 0.25 per
+#: step moved T by +1.1 % (2.5 error bars) against the paper's rule, 0.125 did not; the splitting
+#: error of the drag in shear grows with (dt/tau_p)(gamma dt), not with (dt/tau_p)^2 alone. [-]
+MAX_STRAIN_PER_STEP = 0.125
 #: Paper rule, dilute agitated limit (section II, "dt << a/sqrt(T)"): largest move per step. [a]
 MAX_MOVE_PER_STEP = 0.05
 
