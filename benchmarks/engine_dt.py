@@ -3,7 +3,8 @@
 For each (St, phi) at L = 48: init, warm up past the transient, then time ``advance`` (the
 kernel, plus its O(N) gather/scatter) over the same strain window from the same warmed state for
 several time steps: the paper rule (``dt_factor = 50``), ``tau_p/10`` and ``tau_p/20``. Prints
-microseconds per collision, collisions per particle per step, global rebuilds and shell events
+microseconds per collision (wall and process CPU: the machine may be shared), collisions per
+particle per step, global rebuilds and shell events
 per step and the temperature ``T = mean of C_i^2`` over particles and axes (as in
 ``benchmarks/engine.py``). Run it against another checkout with
 ``PYTHONPATH=/path/to/src python benchmarks/engine_dt.py`` to compare engines in one session.
@@ -45,14 +46,16 @@ def bench_case(St, phi, L, warm_strain, strain, repeat, T_strain):
         s0 = s.copy()
         s0.dt = dt
         n = max(1, int(round(strain / (p.shear_rate * dt))))
-        wall = math.inf
+        wall = cpu = math.inf
         for _ in range(max(1, repeat)):
             t0 = time.perf_counter()
+            c0 = time.process_time()
             s1 = engine.advance(s0, p, n)
+            cpu = min(cpu, time.process_time() - c0)
             wall = min(wall, time.perf_counter() - t0)
         nc = s1.n_collisions - s0.n_collisions
         row = dict(St=St, phi=phi, N=p.N, dt_name=name, dt=dt, steps=n, wall_s=wall,
-                   us_per_coll=wall / max(nc, 1) * 1e6,
+                   us_per_coll=wall / max(nc, 1) * 1e6, cpu_us_per_coll=cpu / max(nc, 1) * 1e6,
                    ns_per_particle_step=wall / (n * p.N) * 1e9,
                    coll_per_particle_per_step=2.0 * nc / (p.N * n),
                    rebuilds_per_step=(s1.n_rebuilds - s0.n_rebuilds) / n,
