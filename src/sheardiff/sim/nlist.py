@@ -99,7 +99,8 @@ class NeighbourList(NamedTuple):
     yhat : reference points ``Yhat_i`` wrapped into the frozen box, (N, 3). [a]
     pref : peculiar displacement at the last listing ``P_i(t1)``, (N, 3). [a]
     q : ``int_{t1}^t (P2_i - pref2_i) dt``, (N,). [a time]
-    nbr : neighbours of i in ``nbr[i, :nn[i]]`` (symmetric), (N, capacity). [-]
+    nbr : neighbours of i in ``nbr[i, :nn[i]]`` (symmetric), (N, capacity), int32 (half the
+        memory traffic of the rows, the engine's main cache load). [-]
     nn : neighbour counts, (N,). [-]
     cell_of : frozen-frame cell of ``yhat_i``, (N,). [-]
     head, nxt, prv : doubly linked particle lists of the cells, (n_cells^3,), (N,), (N,). [-]
@@ -128,7 +129,7 @@ def empty_list(N: int, nc: int, capacity: int | None = None) -> NeighbourList:
     """An invalid (to be rebuilt) list for ``N`` particles and ``nc^3`` cells (capacity default
     :data:`INITIAL_CAPACITY`)."""
     capacity = INITIAL_CAPACITY if capacity is None else int(capacity)
-    return NeighbourList(np.zeros((N, 3)), np.zeros((N, 3)), np.zeros(N), np.zeros((N, capacity), dtype=np.int64),
+    return NeighbourList(np.zeros((N, 3)), np.zeros((N, 3)), np.zeros(N), np.zeros((N, capacity), dtype=np.int32),
                          np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64), -np.ones(nc**3, dtype=np.int64),
                          -np.ones(N, dtype=np.int64), -np.ones(N, dtype=np.int64), np.zeros(1), np.zeros(1),
                          np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
@@ -362,7 +363,7 @@ def grow(nl, need):
     cap = max(need, 2 * nl.nbr.shape[1])
     old = nl.nbr
     nn = nl.nn
-    nbr = np.zeros((N, cap), dtype=np.int64)
+    nbr = np.zeros((N, cap), dtype=np.int32)
     for i in range(N):
         for k in range(nn[i]):
             nbr[i, k] = old[i, k]
