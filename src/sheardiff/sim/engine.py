@@ -30,7 +30,8 @@ one ``advance`` call run inside one numba kernel, :func:`run_steps`:
 Spatial sorting: at every global rebuild the particles are reordered in cell order (memory
 locality of the neighbour rows); the kernel's arrays carry the permutation ``perm`` and
 :func:`advance` returns ``x, v, disp`` in the original particle order (a gather/scatter of
-O(N) per call).
+O(N) per call). Costs against dt, density and N: ``benchmarks/engine_dt.py``,
+``benchmarks/engine_scaling.py`` (results in ``benchmarks/README.md``).
 """
 from __future__ import annotations
 
