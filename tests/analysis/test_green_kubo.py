@@ -17,10 +17,10 @@ def test_multitau_vacf_equals_brute_force_on_every_level(seed):
     lags = np.rint(acc.lags / dt).astype(int).tolist()
     assert lags[0] == 0
     checked = 0
-    for k in range(len(acc._buffers)):
+    for k in range(acc.correlator.n_levels):
         stride = m**k
         _, naive = vacf_naive(V[::stride], dt * stride)
-        for j in range(acc._j_first(k), B):
+        for j in range(acc.correlator.first_lag_index(k), B):
             L = j * stride
             if L in lags and j < naive.shape[0]:
                 assert np.allclose(acc.vacf[lags.index(L)], naive[j], rtol=1e-12, atol=1e-15)

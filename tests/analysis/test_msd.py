@@ -9,7 +9,8 @@ from sheardiff.analysis.msd import MultiTauMSD, diffusion_from_msd, local_loglog
 
 def _level_lags(acc, k):
     """Lags (in samples) that level k of the accumulator owns."""
-    return [j * acc.level_ratio**k for j in range(acc._j_first(k), acc.block_length)]
+    c = acc.correlator
+    return [j * c.level_ratio**k for j in range(c.first_lag_index(k), c.block_length)]
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -24,7 +25,7 @@ def test_multitau_msd_equals_brute_force_on_every_level(seed, B, m):
         acc.update(x)
     lags = np.rint(acc.lags / dt).astype(int)
     checked = 0
-    for k in range(len(acc._buffers)):
+    for k in range(acc.correlator.n_levels):
         stride = m**k
         _, naive = msd_naive(X[::stride], dt * stride)
         for L in _level_lags(acc, k):
@@ -38,7 +39,7 @@ def test_multitau_msd_equals_brute_force_on_every_level(seed, B, m):
     for L in range(1, B):
         assert np.allclose(acc.msd[lags.tolist().index(L)], naive0[L - 1], rtol=1e-12)
     # the groups partition the particles
-    sizes = np.bincount(np.arange(N) % 3)
+    sizes = np.diff((np.arange(4) * N) // 3)  # contiguous blocks
     assert np.allclose((acc.msd_groups * sizes[None, :, None, None]).sum(axis=1) / N, acc.msd)
 
 
@@ -49,8 +50,8 @@ def test_multitau_memory_is_logarithmic_and_lags_reach_the_run_length():
     for s in range(n):
         X[:, 0] = s
         acc.update(X)
-    assert len(acc._buffers) == int(math.log2(n - 1)) + 1
-    assert all(b.shape == (16, N, 3) for b in acc._buffers)
+    assert acc.correlator.n_levels == int(math.log2(n - 1)) + 1
+    assert acc.correlator.buffer_shapes == [(16, N, 3)] * acc.correlator.n_levels  # no velocity buffers
     assert acc.lags[0] == 1.0 and acc.lags[-1] <= n - 1 and acc.lags[-1] > (n - 1) / 2
     assert np.all(np.diff(acc.lags) > 0)
     assert np.max(acc.lags[1:] / acc.lags[:-1]) <= 2.0 + 1e-12  # dense: <= m between levels

@@ -22,13 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .msd import _MultiTauLevels
 
 __all__ = ["MultiTauVACF", "vacf_naive", "green_kubo_diffusion", "green_kubo_from_running", "GreenKuboFit"]
 
 
-class MultiTauVACF(_MultiTauLevels):
-    """Multi-tau accumulator of the velocity autocorrelation tensor ``<C_i(0) C_j(t)>``.
+class MultiTauVACF:
+    """Multi-tau accumulator of the velocity autocorrelation tensor ``<C_i(0) C_j(t)>``: the VACF
+    part of :class:`sheardiff.analysis.multitau.MultiTau`, fed with the velocity alone.
 
     Parameters
     ----------
@@ -43,20 +43,44 @@ class MultiTauVACF(_MultiTauLevels):
     :meth:`diffusion`.
     """
 
-    _symmetric = False
-    _lag0 = True
+    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16,
+                 n_groups: int = 8, level_ratio: int = 2):
+        from .multitau import MultiTau
+
+        #: the underlying :class:`~sheardiff.analysis.multitau.MultiTau` (levels, buffers)
+        self.correlator = self._acc = MultiTau(n_particles, sample_interval, block_length=block_length,
+                                               n_groups=n_groups,
+                                               level_ratio=level_ratio, displacement=False, velocity=True)
+
+    def update(self, values) -> "MultiTauVACF":
+        """Feed the next sample ``(N, 3)``, one ``sample_interval`` after the previous one."""
+        self._acc.update(velocity=values)
+        return self
+
+    @property
+    def duration(self) -> float:
+        """Time spanned by the samples fed so far. [1/gamma]"""
+        return self._acc.duration
+
+    @property
+    def lags(self) -> np.ndarray:
+        """Lag times, from 0. [1/gamma]"""
+        return self._acc.vacf()[0]
 
     @property
     def vacf(self) -> np.ndarray:
         """``<C_i(0) C_j(t)>``, ``(n_lags, 3, 3)``. [(gamma a)^2]"""
-        self._ensure()
-        return self._values
+        return self._acc.vacf()[1]
 
     @property
     def vacf_groups(self) -> np.ndarray:
         """Per particle group, ``(n_lags, G, 3, 3)``. [(gamma a)^2]"""
-        self._ensure()
-        return self._values_groups
+        return self._acc.vacf()[2]
+
+    @property
+    def n_origins(self) -> np.ndarray:
+        """Time origins that contributed to each lag. [-]"""
+        return self._acc.vacf()[3]
 
     def diffusion(self, **kwargs) -> "GreenKuboFit":
         """Green-Kubo ``D``; see :func:`green_kubo_diffusion` (lags up to 0.3 of the run)."""

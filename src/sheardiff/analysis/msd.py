@@ -7,7 +7,8 @@ are the ordinary unwrapped displacements and ``P_1`` the displacement relative t
 along the particle's own path, which is diffusive too (the plain ``x_1`` grows like ``t^3``).
 
 - :class:`MultiTauMSD`: multi-tau ("order-n", Dubbeldam et al., Mol. Simul. 35, 1084 (2009))
-  accumulator of the full tensor ``<dP_i dP_j>`` with bounded memory. Level ``k`` keeps the
+  accumulator of the full tensor ``<dP_i dP_j>`` with bounded memory (the MSD part of
+  :class:`sheardiff.analysis.multitau.MultiTau`). Level ``k`` keeps the
   last ``B`` samples of the trajectory taken every ``m^k`` sample intervals (``m`` the level
   ratio) and gives the lags ``j m^k`` with ``j_min(k) <= j <= B-1`` (``j_min(0) = 1``, then the
   lags the finer level lacks); every sample of level ``k`` is a time origin. The MSD at level
@@ -16,8 +17,8 @@ along the particle's own path, which is diffusive too (the plain ``x_1`` grows l
   sample interval to the run length with a relative spacing of at most ``m/B``, the memory is
   ``O(N B log_m n)``, the work per sample ``O(N B)``. ``m = B`` is Dubbeldam's original
   scheme; the default ``B = 16, m = 2`` is denser (accurate quadrature of correlation
-  functions, more origins per lag). Particles are split into groups (particle ``p`` in group
-  ``p % G``) whose MSDs are kept separately, for error bars.
+  functions, more origins per lag). Particles are split into groups (contiguous blocks)
+  whose MSDs are kept separately, for error bars.
 - :func:`msd_naive`: brute-force reference, all time origins.
 - :func:`diffusion_from_msd`: ``D`` by Eq. (10) in a detected diffusive window.
 """
@@ -28,221 +29,21 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
-from sheardiff._jit import JIT_FLAGS
 
 __all__ = ["MultiTauMSD", "msd_naive", "diffusion_from_msd", "DiffusionFit", "local_loglog_slope"]
 
 
-@njit(**JIT_FLAGS)
-def _accumulate_displacement_products(buffer, head, j_first, n_lags, current, n_groups, sums):
-    """Add ``dP_a dP_b`` for lags ``j = j_first..n_lags`` of one multi-tau level into ``sums[j, g]``.
-
-    buffer : (B, N, 3) ring of earlier samples of this level, newest at ``head - 1``. [a]
-    current : (N, 3) the new sample. [a]
-    n_groups : G; particle ``p`` belongs to group ``p % G``. [-]
-    sums : (B, G, 3, 3) running sums over origins and particles (upper triangle). [a^2]
-    """
-    B = buffer.shape[0]
-    N = current.shape[0]
-    for j in range(j_first, n_lags + 1):
-        slot = (head - j) % B
-        for g in range(n_groups):
-            s00 = s01 = s02 = s11 = s12 = s22 = 0.0
-            for p in range(g, N, n_groups):
-                d0 = current[p, 0] - buffer[slot, p, 0]
-                d1 = current[p, 1] - buffer[slot, p, 1]
-                d2 = current[p, 2] - buffer[slot, p, 2]
-                s00 += d0 * d0
-                s01 += d0 * d1
-                s02 += d0 * d2
-                s11 += d1 * d1
-                s12 += d1 * d2
-                s22 += d2 * d2
-            sums[j, g, 0, 0] += s00
-            sums[j, g, 0, 1] += s01
-            sums[j, g, 0, 2] += s02
-            sums[j, g, 1, 1] += s11
-            sums[j, g, 1, 2] += s12
-            sums[j, g, 2, 2] += s22
-
-
-@njit(**JIT_FLAGS)
-def _accumulate_cross_products(buffer, head, j_first, n_lags, current, n_groups, sums):
-    """Add ``X_a(t0) X_b(t0 + j)`` for lags ``j = j_first..n_lags`` into ``sums[j, g, a, b]``.
-
-    Lag 0 (``j_first = 0``) pairs the new sample with itself; particle ``p`` is in group
-    ``p % n_groups``. Units: those of ``X`` squared.
-    """
-    B = buffer.shape[0]
-    N = current.shape[0]
-    acc = np.zeros((3, 3))
-    for j in range(j_first, n_lags + 1):
-        slot = (head - j) % B
-        old = current if j == 0 else buffer[slot]
-        for g in range(n_groups):
-            acc[:, :] = 0.0
-            for p in range(g, N, n_groups):
-                o0, o1, o2 = old[p, 0], old[p, 1], old[p, 2]
-                c0, c1, c2 = current[p, 0], current[p, 1], current[p, 2]
-                acc[0, 0] += o0 * c0
-                acc[0, 1] += o0 * c1
-                acc[0, 2] += o0 * c2
-                acc[1, 0] += o1 * c0
-                acc[1, 1] += o1 * c1
-                acc[1, 2] += o1 * c2
-                acc[2, 0] += o2 * c0
-                acc[2, 1] += o2 * c1
-                acc[2, 2] += o2 * c2
-            for a in range(3):
-                for b in range(3):
-                    sums[j, g, a, b] += acc[a, b]
-
-
-class _MultiTauLevels:
-    """Shared multi-tau bookkeeping (one ring buffer per level); see the module docstring."""
-
-    _symmetric = True  # MSD kernel fills the upper triangle only
-    _lag0 = False
-
-    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16,
-                 n_groups: int = 8, level_ratio: int = 2):
-        if n_particles < 1:
-            raise ValueError("n_particles must be >= 1")
-        if not (sample_interval > 0 and math.isfinite(sample_interval)):
-            raise ValueError(f"sample_interval must be a finite number > 0; got {sample_interval}")
-        if not (2 <= level_ratio <= block_length):
-            raise ValueError("need 2 <= level_ratio <= block_length")
-        self.n_particles = int(n_particles)
-        self.sample_interval = float(sample_interval)
-        self.block_length = int(block_length)
-        self.level_ratio = int(level_ratio)
-        self.n_groups = int(max(1, min(n_groups, n_particles)))
-        self._group = (np.arange(self.n_particles) % self.n_groups).astype(np.int64)
-        self._group_size = np.bincount(self._group, minlength=self.n_groups).astype(float)
-        self._first = None
-        self._buffers: list[np.ndarray] = []
-        self._heads: list[int] = []
-        self._stored: list[int] = []
-        self._sums: list[np.ndarray] = []
-        self._counts: list[np.ndarray] = []
-        self.n_samples = 0
-
-    def _j_first(self, k: int) -> int:
-        if k == 0:
-            return 0 if self._lag0 else 1
-        return (self.block_length - 1) // self.level_ratio + 1
-
-    def _add_level(self):
-        B, N, G = self.block_length, self.n_particles, self.n_groups
-        buf = np.empty((B, N, 3))
-        buf[0] = self._first
-        self._buffers.append(buf)
-        self._heads.append(1)
-        self._stored.append(1)
-        self._sums.append(np.zeros((B, G, 3, 3)))
-        self._counts.append(np.zeros(B, dtype=np.int64))
-
-    def _accumulate(self, buf, head, j_first, n_lags, x, sums):
-        if self._symmetric:
-            _accumulate_displacement_products(buf, head, j_first, n_lags, x, self.n_groups, sums)
-        else:
-            _accumulate_cross_products(buf, head, j_first, n_lags, x, self.n_groups, sums)
-
-    def update(self, values) -> "_MultiTauLevels":
-        """Feed the next sample ``(N, 3)``, one ``sample_interval`` after the previous one."""
-        x = np.ascontiguousarray(values, dtype=np.float64)
-        if x.shape != (self.n_particles, 3):
-            raise ValueError(f"expected an array of shape ({self.n_particles}, 3); got {x.shape}")
-        s = self.n_samples
-        B, m = self.block_length, self.level_ratio
-        if s == 0:
-            self._first = x.copy()
-            self._add_level()
-            if self._lag0:
-                self._accumulate(self._buffers[0], 0, 0, 0, x, self._sums[0])
-                self._counts[0][0] += 1
-            self.n_samples = 1
-            return self
-        k, stride = 0, 1
-        while s % stride == 0 and stride <= s:
-            if k == len(self._buffers):
-                self._add_level()
-            buf, head, stored = self._buffers[k], self._heads[k], self._stored[k]
-            n_lags = min(stored, B - 1)
-            j_first = self._j_first(k)
-            if n_lags >= j_first:
-                self._accumulate(buf, head, j_first, n_lags, x, self._sums[k])
-                self._counts[k][j_first : n_lags + 1] += 1
-            buf[head] = x
-            self._heads[k] = (head + 1) % B
-            self._stored[k] = stored + 1
-            k += 1
-            stride *= m
-        self.n_samples = s + 1
-        return self
-
-    @property
-    def duration(self) -> float:
-        """Time spanned by the samples fed so far. [1/gamma]"""
-        return max(self.n_samples - 1, 0) * self.sample_interval
-
-    def _collect(self):
-        lags, sums, counts = [], [], []
-        for k, (S, c) in enumerate(zip(self._sums, self._counts)):
-            for j in range(self._j_first(k), self.block_length):
-                if c[j] > 0:
-                    lags.append(j * self.level_ratio**k)
-                    sums.append(S[j])
-                    counts.append(c[j])
-        if not lags:
-            return np.zeros(0, dtype=np.int64), np.zeros((0, self.n_groups, 3, 3)), np.zeros(0, dtype=np.int64)
-        sums = np.asarray(sums)
-        if self._symmetric:
-            for a in range(3):
-                for b in range(a):
-                    sums[:, :, a, b] = sums[:, :, b, a]
-        return np.asarray(lags, dtype=np.int64), sums, np.asarray(counts, dtype=np.int64)
-
-    def _results(self):
-        lag_steps, sums, counts = self._collect()
-        total = sums.sum(axis=1) / (counts * self.n_particles)[:, None, None]
-        groups = sums / (counts[:, None, None, None] * self._group_size[None, :, None, None])
-        return lag_steps, total, groups, counts
-
-    def compute(self):
-        """Freeze the current averages into the result properties; returns ``self``."""
-        self._lag_steps, self._values, self._values_groups, self._n_origins = self._results()
-        self._computed_at = self.n_samples
-        return self
-
-    def _ensure(self):
-        if getattr(self, "_computed_at", -1) != self.n_samples:
-            self.compute()
-
-    @property
-    def lags(self) -> np.ndarray:
-        """Lag times (the first one 0 for a correlator that includes lag 0). [1/gamma]"""
-        self._ensure()
-        return self._lag_steps * self.sample_interval
-
-    @property
-    def n_origins(self) -> np.ndarray:
-        """Time origins that contributed to each lag. [-]"""
-        self._ensure()
-        return self._n_origins
-
-
-class MultiTauMSD(_MultiTauLevels):
-    """Multi-tau accumulator of the mean-square displacement tensor ``<dP_i dP_j>``.
+class MultiTauMSD:
+    """Multi-tau accumulator of the mean-square displacement tensor ``<dP_i dP_j>``: the MSD part
+    of :class:`sheardiff.analysis.multitau.MultiTau`, fed with the displacement alone.
 
     Parameters
     ----------
     n_particles : number of particles N. [-]
     sample_interval : time between two calls of :meth:`update`. [1/gamma]
-    block_length : ``B``, samples kept per level (lags ``j m^k``, ``j < B``). [-]
-    n_groups : particle groups kept apart for error bars. [-]
+    block_length : ``B``, samples kept per level. [-]
+    n_groups : particle groups kept apart for error bars (contiguous blocks of particles). [-]
     level_ratio : ``m``, sampling stride ratio between levels. [-]
 
     Feed ``update(disp)`` with the peculiar displacement ``(N, 3)`` [a] at equal intervals; read
@@ -250,20 +51,44 @@ class MultiTauMSD(_MultiTauLevels):
     ``n_origins`` and :meth:`diffusion` (Eq. 10).
     """
 
-    _symmetric = True
-    _lag0 = False
+    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16,
+                 n_groups: int = 8, level_ratio: int = 2):
+        from .multitau import MultiTau
+
+        #: the underlying :class:`~sheardiff.analysis.multitau.MultiTau` (levels, buffers)
+        self.correlator = self._acc = MultiTau(n_particles, sample_interval, block_length=block_length,
+                                               n_groups=n_groups,
+                                               level_ratio=level_ratio, displacement=True, velocity=False)
+
+    def update(self, values) -> "MultiTauMSD":
+        """Feed the next sample ``(N, 3)``, one ``sample_interval`` after the previous one."""
+        self._acc.update(disp=values)
+        return self
+
+    @property
+    def duration(self) -> float:
+        """Time spanned by the samples fed so far. [1/gamma]"""
+        return self._acc.duration
+
+    @property
+    def lags(self) -> np.ndarray:
+        """Lag times, from one sample interval. [1/gamma]"""
+        return self._acc.msd()[0]
 
     @property
     def msd(self) -> np.ndarray:
         """``<dP_i dP_j>`` at each lag, ``(n_lags, 3, 3)``. [a^2]"""
-        self._ensure()
-        return self._values
+        return self._acc.msd()[1]
 
     @property
     def msd_groups(self) -> np.ndarray:
         """Per particle group, ``(n_lags, G, 3, 3)``. [a^2]"""
-        self._ensure()
-        return self._values_groups
+        return self._acc.msd()[2]
+
+    @property
+    def n_origins(self) -> np.ndarray:
+        """Time origins that contributed to each lag. [-]"""
+        return self._acc.msd()[3]
 
     def diffusion(self, **kwargs) -> "DiffusionFit":
         """``D`` by Eq. (10) from the current MSD; see :func:`diffusion_from_msd`.

@@ -144,8 +144,21 @@ class MultiTau:
         self._empty = np.zeros((0, 3))
 
     # ------------------------------------------------------------------ feeding
-    def _j_first(self, k: int) -> int:
+    def first_lag_index(self, k: int) -> int:
+        """First ``j`` of the lags ``j m^k`` that level ``k`` owns (0 at level 0). [-]"""
         return 0 if k == 0 else (self.block_length - 1) // self.level_ratio + 1
+
+    _j_first = first_lag_index
+
+    @property
+    def n_levels(self) -> int:
+        """Levels in use (``log_m`` of the samples fed, plus one). [-]"""
+        return len(self._levels)
+
+    @property
+    def buffer_shapes(self) -> list[tuple]:
+        """Shapes of the ring buffers of every level: ``(B, M, 3)`` for each quantity fed. [-]"""
+        return [lev[q].shape for lev in self._levels for q in ("P", "C") if lev[q].shape[1] > 0]
 
     def _add_level(self):
         """A new level, seeded with the first sample (every level's first time origin is t = 0)."""
