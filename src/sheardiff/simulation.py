@@ -132,7 +132,7 @@ class Simulation:
         from .sim import engine
 
         try:
-            self.state = engine.advance(self.state, self.params, n_steps)
+            self.state = engine.advance(self.state, self.params, n_steps, copy=False)
         except RuntimeError as exc:
             raise SimulationError(str(exc)) from None
 

@@ -177,7 +177,8 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
                         sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0)
 
 
-def advance(state: State, params: SimParams, n_steps: int, event_log: dict | None = None) -> State:
+def advance(state: State, params: SimParams, n_steps: int, event_log: dict | None = None, *,
+            copy: bool = True) -> State:
     """Return the state ``n_steps`` time steps later (the input state is not modified).
 
     state : current state (from :func:`init` or a previous :func:`advance`).
@@ -185,13 +186,16 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     n_steps : number of steps, ``>= 0``. [-]
     event_log : optional dict with ``capacity`` (int); filled with ``t`` (absolute collision
         times) and ``pairs`` (i, j) of the collisions (original particle indices), for tests.
+    copy : ``False`` reuses ``state``'s book-keeping (neighbour list) instead of copying it and
+        returns ``state`` itself, advanced (for a run loop that keeps only the newest state; the
+        result is the same to the bit). The public arrays are new arrays either way.
 
     Raises ``RuntimeError`` when a kernel flag reports a problem (overlap, runaway).
     """
     n_steps = int(n_steps)
     if n_steps < 0:
         raise ValueError("n_steps must be >= 0")
-    s = state.copy()
+    s = state.copy() if copy else state
     N = s.x.shape[0]
     cfg = kernel_config(s, params)
     geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells)
