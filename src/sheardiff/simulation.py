@@ -153,9 +153,10 @@ class Simulation:
 
     def _frame(self):
         st = self.state
-        return Frame(time=float(st.time), C=st.peculiar_velocity(self.params.shear_rate), disp=st.disp, n_collisions=int(st.n_collisions),
-                     virial=np.asarray(st.virial), energy_loss=float(st.energy_loss), x=st.x,
-                     shear_rate=float(self.params.shear_rate))
+        gamma = float(self.params.shear_rate)
+        return Frame(time=float(st.time), C=st.peculiar_velocity(gamma), disp=st.disp,
+                     n_collisions=int(st.n_collisions), virial=np.asarray(st.virial),
+                     energy_loss=float(st.energy_loss), x=st.x, shear_rate=gamma)
 
     def _traj(self):
         return getattr(self, "trajectory", None)  # (checkpoints of older versions lack it)
