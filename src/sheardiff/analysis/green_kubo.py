@@ -22,11 +22,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .multitau import MultiTauView
+
 
 __all__ = ["MultiTauVACF", "vacf_naive", "green_kubo_diffusion", "green_kubo_from_running", "GreenKuboFit"]
 
 
-class MultiTauVACF:
+class MultiTauVACF(MultiTauView):
     """Multi-tau accumulator of the velocity autocorrelation tensor ``<C_i(0) C_j(t)>``: the VACF
     part of :class:`sheardiff.analysis.multitau.MultiTau`, fed with the velocity alone.
 
@@ -43,44 +45,27 @@ class MultiTauVACF:
     :meth:`diffusion`.
     """
 
-    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16,
-                 n_groups: int = 8, level_ratio: int = 2):
-        from .multitau import MultiTau
-
-        #: the underlying :class:`~sheardiff.analysis.multitau.MultiTau` (levels, buffers)
-        self.correlator = self._acc = MultiTau(n_particles, sample_interval, block_length=block_length,
-                                               n_groups=n_groups,
-                                               level_ratio=level_ratio, displacement=False, velocity=True)
-
-    def update(self, values) -> "MultiTauVACF":
-        """Feed the next sample ``(N, 3)``, one ``sample_interval`` after the previous one."""
-        self._acc.update(velocity=values)
-        return self
-
-    @property
-    def duration(self) -> float:
-        """Time spanned by the samples fed so far. [1/gamma]"""
-        return self._acc.duration
+    quantity = "velocity"
 
     @property
     def lags(self) -> np.ndarray:
         """Lag times, from 0. [1/gamma]"""
-        return self._acc.vacf()[0]
+        return self.correlator.vacf()[0]
 
     @property
     def vacf(self) -> np.ndarray:
         """``<C_i(0) C_j(t)>``, ``(n_lags, 3, 3)``. [(gamma a)^2]"""
-        return self._acc.vacf()[1]
+        return self.correlator.vacf()[1]
 
     @property
     def vacf_groups(self) -> np.ndarray:
         """Per particle group, ``(n_lags, G, 3, 3)``. [(gamma a)^2]"""
-        return self._acc.vacf()[2]
+        return self.correlator.vacf()[2]
 
     @property
     def n_origins(self) -> np.ndarray:
         """Time origins that contributed to each lag. [-]"""
-        return self._acc.vacf()[3]
+        return self.correlator.vacf()[3]
 
     def diffusion(self, **kwargs) -> "GreenKuboFit":
         """Green-Kubo ``D``; see :func:`green_kubo_diffusion` (lags up to 0.3 of the run)."""

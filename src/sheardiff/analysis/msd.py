@@ -30,11 +30,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .multitau import MultiTauView
+
 
 __all__ = ["MultiTauMSD", "msd_naive", "diffusion_from_msd", "DiffusionFit", "local_loglog_slope"]
 
 
-class MultiTauMSD:
+class MultiTauMSD(MultiTauView):
     """Multi-tau accumulator of the mean-square displacement tensor ``<dP_i dP_j>``: the MSD part
     of :class:`sheardiff.analysis.multitau.MultiTau`, fed with the displacement alone.
 
@@ -51,44 +53,27 @@ class MultiTauMSD:
     ``n_origins`` and :meth:`diffusion` (Eq. 10).
     """
 
-    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16,
-                 n_groups: int = 8, level_ratio: int = 2):
-        from .multitau import MultiTau
-
-        #: the underlying :class:`~sheardiff.analysis.multitau.MultiTau` (levels, buffers)
-        self.correlator = self._acc = MultiTau(n_particles, sample_interval, block_length=block_length,
-                                               n_groups=n_groups,
-                                               level_ratio=level_ratio, displacement=True, velocity=False)
-
-    def update(self, values) -> "MultiTauMSD":
-        """Feed the next sample ``(N, 3)``, one ``sample_interval`` after the previous one."""
-        self._acc.update(disp=values)
-        return self
-
-    @property
-    def duration(self) -> float:
-        """Time spanned by the samples fed so far. [1/gamma]"""
-        return self._acc.duration
+    quantity = "disp"
 
     @property
     def lags(self) -> np.ndarray:
         """Lag times, from one sample interval. [1/gamma]"""
-        return self._acc.msd()[0]
+        return self.correlator.msd()[0]
 
     @property
     def msd(self) -> np.ndarray:
         """``<dP_i dP_j>`` at each lag, ``(n_lags, 3, 3)``. [a^2]"""
-        return self._acc.msd()[1]
+        return self.correlator.msd()[1]
 
     @property
     def msd_groups(self) -> np.ndarray:
         """Per particle group, ``(n_lags, G, 3, 3)``. [a^2]"""
-        return self._acc.msd()[2]
+        return self.correlator.msd()[2]
 
     @property
     def n_origins(self) -> np.ndarray:
         """Time origins that contributed to each lag. [-]"""
-        return self._acc.msd()[3]
+        return self.correlator.msd()[3]
 
     def diffusion(self, **kwargs) -> "DiffusionFit":
         """``D`` by Eq. (10) from the current MSD; see :func:`diffusion_from_msd`.

@@ -30,7 +30,7 @@ from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
 
-__all__ = ["MultiTau"]
+__all__ = ["MultiTau", "MultiTauView"]
 
 
 @njit(**JIT_FLAGS)
@@ -258,3 +258,30 @@ class MultiTau:
         """``(lags, <dP_a(t) C_b(0)>, per-group, n_origins)``: the running Green-Kubo integral,
         lags from 0 (where it is 0). [1/gamma], [gamma a^2]"""
         return self._collect("pc", False)
+
+
+class MultiTauView:
+    """Base of the single-quantity accumulators (``analysis.msd.MultiTauMSD``,
+    ``analysis.green_kubo.MultiTauVACF``): a :class:`MultiTau` fed with one quantity.
+
+    Parameters as :class:`MultiTau`; subclasses set ``quantity`` (``"disp"`` or ``"velocity"``).
+    """
+
+    quantity = "disp"
+
+    def __init__(self, n_particles: int, sample_interval: float, block_length: int = 16,
+                 n_groups: int = 8, level_ratio: int = 2):
+        #: the underlying :class:`MultiTau` (levels, buffers)
+        self.correlator = MultiTau(n_particles, sample_interval, block_length=block_length, n_groups=n_groups,
+                                   level_ratio=level_ratio, displacement=self.quantity == "disp",
+                                   velocity=self.quantity == "velocity")
+
+    def update(self, values):
+        """Feed the next sample ``(N, 3)``, one ``sample_interval`` after the previous one."""
+        self.correlator.update(**{self.quantity: values})
+        return self
+
+    @property
+    def duration(self) -> float:
+        """Time spanned by the samples fed so far. [1/gamma]"""
+        return self.correlator.duration
