@@ -38,7 +38,7 @@ def test_summary_has_exactly_the_contract_keys(sheared):
     for k in ("T_ij", "T_ij_err", "collisional_stress", "D", "D_err", "D_green_kubo"):
         assert isinstance(s[k], list) and np.asarray(s[k]).shape == (3, 3), k
     for k in ("phi", "St", "tau_p", "e", "L", "shear_rate", "T0", "seed", "collisions_per_particle",
-              "dt_factor", "skin", "max_time"):
+              "dt_factor", "dt_rule", "dt", "max_time"):
         assert k in s["inputs"], k
     assert json.loads(json.dumps(s)) == s
     assert s["N"] == 83 and s["phi"] == pytest.approx(83 * 4 * math.pi / 3 / 12**3)

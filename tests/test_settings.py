@@ -9,13 +9,20 @@ from sheardiff.theory import a_priori_tau_c
 
 
 def test_paper_rule_is_min_of_tau_p_and_a_priori_tau_c_over_50():
-    for St, phi in ((10.0, 0.3), (1.0, 0.05), (3.5, 0.15)):
+    for St, phi in ((10.0, 0.3), (1.0, 0.05), (3.5, 0.15)):  # points where the move cap is slack
         p = SimParams(St=St, phi=phi, dt_rule="paper")
-        tau_c = a_priori_tau_c(St, phi)
-        expected = min(St, tau_c) / 50.0
-        # or the dilute-agitated cap: at most MAX_MOVE_PER_STEP per step
-        assert p.dt == pytest.approx(expected) or p.dt < expected
-        assert p.dt <= expected * (1 + 1e-12)
+        assert p.dt == pytest.approx(min(St, a_priori_tau_c(St, phi)) / 50.0, rel=1e-12)
+
+
+def test_paper_rule_caps_the_move_per_step_in_a_dilute_agitated_gas():
+    """Section II: dt << a/sqrt(T); sqrt(T) from the Enskog tau_c = a sqrt(pi)/(12 phi g0 sqrt(T))."""
+    St, phi = 10.0, 0.05
+    tau_c = a_priori_tau_c(St, phi)
+    g0 = (1 - phi / 2) / (1 - phi) ** 3  # Carnahan-Starling, written out
+    sqrt_T = math.sqrt(math.pi) / (12 * phi * g0 * tau_c)
+    cap = settings.MAX_MOVE_PER_STEP / sqrt_T
+    assert cap < min(St, tau_c) / 50.0  # the cap binds here
+    assert SimParams(St=St, phi=phi, dt_rule="paper").dt == pytest.approx(cap, rel=1e-12)
 
 
 def test_accuracy_rule_resolves_the_drag_time_and_caps_the_strain():

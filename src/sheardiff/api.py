@@ -42,7 +42,6 @@ def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float
     dt_factor : the paper rule's divisor (default 50). [-]
     tau_p : particle relaxation time in ``(0, inf]`` instead of ``St``. [1/gamma]
     max_time : cap on the simulated time, transient included. [1/gamma]
-    skin : pair-list skin (default 0.6). [a]
 
     Run control (:class:`~sheardiff.spec.RunControl`): ``transient_collisions``,
     ``transient_tau_p``, ``samples_per_tau``, ``max_collisions_factor``, ``max_transient_factor``,

@@ -16,8 +16,9 @@ from dataclasses import asdict, dataclass, field
 PHI_MAX = 0.45
 #: Particle radius; the unit of length. [a]
 RADIUS = 1.0
-#: Default pair-list skin. [a]
-DEFAULT_SKIN = 0.6
+#: Smallest box: three neighbour-list cells of side 2a + this margin (the engine shrinks its
+#: shells to fit, see ``sim.nlist.shell_geometry``). [a]
+MIN_LIST_MARGIN = 0.6
 #: Memory a particle needs in a run, engine and samplers together (upper estimate). [bytes]
 BYTES_PER_PARTICLE = 1000
 
@@ -74,7 +75,6 @@ class SimParams:
     dt_rule : how the time step is chosen when ``dt`` is not given: ``"accuracy"`` (default,
         ``tau_p / 40``) or ``"paper"`` (section II); see :mod:`sheardiff.settings`.
     dt : the time step; ``None`` = chosen by ``dt_rule`` (the field then holds the chosen value). [1/gamma]
-    skin : pair-list skin beyond contact ``2a``. [a]
     max_time : hard cap on simulated time, transient included; ``None`` = no cap. [1/gamma]
     """
 
@@ -88,7 +88,6 @@ class SimParams:
     seed: int = 0
     collisions_per_particle: float = 600.0
     dt_factor: float = 50.0
-    skin: float = DEFAULT_SKIN
     max_time: float | None = None
     dt_rule: str = "accuracy"
     dt: float | None = None
@@ -111,10 +110,9 @@ class SimParams:
             object.__setattr__(self, "St", float(self.tau_p) * self.shear_rate if self.shear_rate > 0 else math.inf)
         _check(0.0 < self.phi <= PHI_MAX, f"phi must be in (0, {PHI_MAX}]; got {self.phi}")
         _check(0.0 < self.e <= 1.0, f"e must be in (0, 1]; got {self.e}")
-        _check(self.skin > 0, f"skin must be > 0; got {self.skin}")
-        min_L = 3.0 * (2.0 * RADIUS + self.skin)
+        min_L = 3.0 * (2.0 * RADIUS + MIN_LIST_MARGIN)
         _check(math.isfinite(self.L) and self.L >= min_L - 1e-9,
-               f"L must be >= {min_L:g} (three pair-list cells of side 2a + skin); got {self.L}")
+               f"L must be >= {min_L:g} (three neighbour-list cells); got {self.L}")
         _check(self.T0 >= 0 and math.isfinite(self.T0), f"T0 must be a finite number >= 0; got {self.T0}")
         _check(self.shear_rate > 0 or self.T0 > 0, "with shear_rate = 0 the gas needs T0 > 0")
         _check(self.collisions_per_particle > 0,
@@ -135,8 +133,9 @@ class SimParams:
                                                      e=self.e, shear_rate=self.shear_rate, T0=self.T0,
                                                      rule=self.dt_rule, dt_factor=self.dt_factor))
         else:
-            _check(self.dt_rule in ("accuracy", "paper"),
-                   f"dt_rule must be one of accuracy, paper; got {self.dt_rule!r}")
+            from sheardiff.settings import DT_RULES
+
+            _check(self.dt_rule in DT_RULES, f"dt_rule must be one of {', '.join(DT_RULES)}; got {self.dt_rule!r}")
         _check(math.isfinite(self.dt) and self.dt > 0, f"dt must be a finite number > 0; got {self.dt}")
 
     @property

@@ -30,6 +30,8 @@ __all__ = ["Simulation", "SimulationError", "Context", "RUN_OUTPUTS", "CHECKPOIN
 
 #: Default wall time between two checkpoints. [s]
 CHECKPOINT_EVERY_S = 300.0
+#: Steps per chunk or sample when the interval is unknown (no drag, no collision time yet). [-]
+UNKNOWN_INTERVAL_STEPS = 5
 #: Layout version of checkpoint files.
 CHECKPOINT_VERSION = 1
 
@@ -125,8 +127,10 @@ class Simulation:
         return 2.0 * n_coll / self.params.N
 
     def _steps_for(self, interval):
+        """Steps in ``interval`` (at least one; :data:`UNKNOWN_INTERVAL_STEPS` for an infinite one,
+        a run without drag whose collision time is not known yet)."""
         dt = self.params.dt
-        return max(1, int(interval / dt)) if math.isfinite(interval) else max(1, int(round(self.params.dt_factor / 10)))
+        return max(1, int(interval / dt)) if math.isfinite(interval) else UNKNOWN_INTERVAL_STEPS
 
     def _advance(self, n_steps):
         from .sim import engine

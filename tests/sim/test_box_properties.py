@@ -72,7 +72,7 @@ def test_minimum_image_is_the_shortest_sheared_image(L, strain, fa, fb, gamma, v
     assert IMAGES[j, 1] == k2
     assert np.all(np.abs(m) <= 0.5 * L * (1 + 1e-12))
     # and it is the shortest one whenever a shortest image lies inside the half box
-    # (always the case for the pairs the engine looks at: |r| <= 2a + skin << L/2)
+    # (always the case for the pairs the engine looks at: |r| <= the list radius << L/2)
     if lengths[best] < 0.5 * L * (1 - 1e-9):
         np.testing.assert_allclose(m, cand[best], rtol=0, atol=1e-12 * L)
         # the relative velocity of that image pair: B's image moves k2 gamma L faster along x1

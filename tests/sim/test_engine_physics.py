@@ -158,7 +158,7 @@ def test_energy_balance_in_shear(St, e):
 
 
 def _short_run(dt, t_end=0.4):
-    p = SimParams(phi=0.25, St=1.0, L=9.0, T0=1.0, seed=8, skin=1.0)
+    p = SimParams(phi=0.25, St=1.0, L=9.0, T0=1.0, seed=8)
     s = engine.init(p)
     s.dt = dt
     return engine.advance(s, p, int(round(t_end / dt)))

@@ -142,7 +142,7 @@ def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, p
         monkeypatch.setattr(nlist, "SHELL_MIN", shell)
         monkeypatch.setattr(nlist, "SHELL_MAX", shell)
         monkeypatch.setattr(nlist, "S_MAX", 0.4)
-    p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2, skin=1.0)
+    p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2)
     s = engine.init(p)
     s.dt = dt
     worst_e, worst_margin, worst_err = 0.0, math.inf, 0.0

@@ -21,15 +21,11 @@ Only the order of the costs matters; the absolute value is a rough estimate.
 """
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 
-from sheardiff.spec import RunControl
+from sheardiff.spec import RunSpec
 
-#: Defaults of the ``sheardiff.simulate`` options the model uses (a point may override them).
-SIMULATE_DEFAULTS = {k: getattr(RunControl(), k) for k in ("transient_collisions", "transient_tau_p",
-                                                             "max_collisions_factor")}
 #: Cost of one collision in particle-steps (a collision ~ 1 us, a particle-step ~ 30 ns). [-]
 COLLISION_WEIGHT = 30.0
 #: Relaxation times of averaging needed for a diffusive MSD window. [-]
@@ -46,14 +42,11 @@ def _tau_c(St: float, phi: float, e: float, shear_rate: float, T0: float) -> flo
 def predicted_cost(inputs: dict) -> float:
     """Predicted work of one run (``N t_run / dt``, see the module docstring). [particle-steps]
 
-    ``inputs``: a point as given to ``sheardiff.simulate`` (validated by ``SimParams``).
+    ``inputs``: a point as given to ``sheardiff.simulate`` (normalised by ``RunSpec``).
     Returns ``inf`` when the run has no finite length (no shear, ``T0 = 0``, no ``max_time``).
     """
-    from sheardiff.params import SimParams
-
-    fields = {f.name for f in dataclasses.fields(SimParams) if f.init}
-    p = SimParams(**{k: v for k, v in inputs.items() if k in fields})
-    opts = {k: float(inputs.get(k, v)) for k, v in SIMULATE_DEFAULTS.items()}
+    spec = RunSpec.from_inputs(inputs)
+    p, c = spec.params, spec.control
     tau_p = float(p.tau_p)
     St = tau_p * p.shear_rate if p.shear_rate > 0 else math.inf
     try:
@@ -64,9 +57,9 @@ def predicted_cost(inputs: dict) -> float:
         return float(p.N) * float(p.collisions_per_particle)
     cpp = float(p.collisions_per_particle)
     finite_tau_p = math.isfinite(tau_p)
-    transient = max(opts["transient_collisions"] * tau_c, opts["transient_tau_p"] * tau_p if finite_tau_p else 0.0)
+    transient = max(c.transient_collisions * tau_c, c.transient_tau_p * tau_p if finite_tau_p else 0.0)
     averaging = max(cpp * tau_c, DIFFUSIVE_TAU_P * tau_p if finite_tau_p else 0.0)
-    averaging = min(averaging, opts["max_collisions_factor"] * cpp * tau_c)
+    averaging = min(averaging, c.max_collisions_factor * cpp * tau_c)
     t_run = transient + averaging
     if p.max_time is not None:
         t_run = min(t_run, float(p.max_time))
@@ -81,4 +74,4 @@ def order_by_cost(todo: list[tuple[str, dict]]) -> list[tuple[str, dict]]:
     return [todo[i] for i in order]
 
 
-__all__ = ["predicted_cost", "order_by_cost", "DIFFUSIVE_TAU_P", "SIMULATE_DEFAULTS"]
+__all__ = ["predicted_cost", "order_by_cost", "DIFFUSIVE_TAU_P", "COLLISION_WEIGHT"]
