@@ -54,3 +54,53 @@ def test_the_study_grids_are_the_papers():
 def test_a_box_beyond_the_machines_memory_is_refused_early():
     with pytest.raises(ParameterError, match="GiB"):
         SimParams(St=5.0, phi=0.15, L=1e9)
+
+
+def _width(St, phi, **kw):
+    return settings.shell_width(St=St, phi=phi, e=kw.get("e", 1.0), shear_rate=kw.get("shear_rate", 1.0),
+                                T0=kw.get("T0", 0.0))
+
+
+def test_shell_width_is_thin_where_the_suspension_is_quenched_and_thick_where_it_is_hot_and_dilute():
+    lo, hi = settings.SHELL_WIDTH_BOUNDS
+    assert _width(1.0, 0.05) == lo  # quenched: the excursion between rebuilds is tiny
+    assert _width(10.0, 0.05) == hi  # hot and dilute: long flights, bounded above
+    # in between it follows the excursion sqrt(3 T) s_max / gamma of the a-priori T
+    from sheardiff import theory
+    from sheardiff.sim import nlist
+
+    T = theory.a_priori_temperature(3.5, 0.05, 1.0, 1.0, 0.0)
+    xi = math.sqrt(3.0 * T) * nlist.strain_horizon(0.05, 1.0)
+    assert _width(3.5, 0.05) == pytest.approx(settings.SHELL_EXCURSION_FACTOR * xi, rel=1e-12)
+
+
+def test_shell_width_of_a_dense_hot_suspension_follows_the_mean_free_path():
+    from sheardiff.sim import nlist
+
+    a, b = settings.SHELL_FREE_PATH
+    for phi in (0.3, 0.45):
+        assert _width(10.0, phi) == pytest.approx(a + b * nlist.mean_free_path(phi), rel=1e-12)
+    widths = [_width(10.0, phi) for phi in (0.2, 0.25, 0.3, 0.35, 0.45)]
+    assert widths == sorted(widths, reverse=True)  # thinner as the free path shortens
+
+
+def test_shell_width_scales_with_the_shear_rate_as_a_length():
+    """Doubling gamma at fixed St doubles T (units (gamma a)^2) and halves the time between
+    rebuilds: the width, a length, does not change."""
+    for St, phi in ((1.0, 0.3), (3.5, 0.05), (5.0, 0.15)):
+        assert _width(St, phi, shear_rate=2.0) == pytest.approx(_width(St, phi), rel=1e-9)
+
+
+def test_without_shear_the_shell_width_is_the_engines_own():
+    from sheardiff.sim import nlist
+
+    assert _width(math.inf, 0.3, shear_rate=0.0, T0=1.0) == nlist.default_shell_width(0.3)
+
+
+def test_shell_width_is_filled_by_the_rule_and_an_explicit_one_is_checked():
+    p = SimParams(St=1.0, phi=0.3)
+    assert p.shell_width == _width(1.0, 0.3)
+    assert SimParams(St=1.0, phi=0.3, shell_width=0.7).shell_width == 0.7
+    for bad in (0.0, 0.01, 5.0, math.nan, math.inf):
+        with pytest.raises(ParameterError, match="shell_width"):
+            SimParams(St=1.0, phi=0.3, shell_width=bad)

@@ -122,6 +122,10 @@ class SimParams:
     tc_time : the TC model's contact duration (Luding & McNamara 1998): a collision of a pair
         one of whose particles collided less than ``tc_time`` before is elastic; ``0 <= tc_time
         < inf``, 0 = off; ``None`` = :func:`default_tc_time` (0 for ``e = 1``). [1/gamma]
+    shell_width : width of the engine's neighbour-list shells, a numerical choice that leaves the
+        collisions unchanged (it trades re-listings against neighbours); in ``[0.05, 4]``;
+        ``None`` = chosen by :func:`sheardiff.settings.shell_width` from the a-priori ``T`` (the
+        field then holds the chosen value). [a]
     """
 
     phi: float
@@ -139,6 +143,7 @@ class SimParams:
     dt_rule: str = "accuracy"
     dt: float | None = None
     tc_time: float | None = None
+    shell_width: float | None = None
     # derived, filled in __post_init__
     N: int = field(init=False)
 
@@ -195,6 +200,17 @@ class SimParams:
         _check(math.isfinite(tc_time) and tc_time >= 0,
                f"tc_time must be a finite number >= 0 [1/gamma] (0 = TC model off); got {self.tc_time!r}")
         object.__setattr__(self, "tc_time", tc_time)
+        from sheardiff.sim.nlist import SHELL_WIDTH_RANGE
+
+        if self.shell_width is None:
+            from sheardiff.settings import shell_width
+
+            object.__setattr__(self, "shell_width", shell_width(St=float(self.St), phi=self.phi, e=self.e,
+                                                                shear_rate=self.shear_rate, T0=self.T0))
+        lo, hi = SHELL_WIDTH_RANGE
+        _check(isinstance(self.shell_width, numbers.Real) and lo <= self.shell_width <= hi,
+               f"shell_width must be in [{lo:g}, {hi:g}] a; got {self.shell_width!r}")
+        object.__setattr__(self, "shell_width", float(self.shell_width))
 
     def _resolve_start(self) -> None:
         """Fill ``start`` and ``T0`` (the rule turning ``"hot"`` into a ``T0`` is in ``settings``)."""

@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 
 __all__ = ["StudySettings", "PAPER", "QUICK", "PAPER_ST", "PAPER_PHI", "DT_RULES", "DEFAULT_DT_RULE",
-           "PAPER_DT_FACTOR", "DRAG_STEPS_PER_TAU_P", "MAX_MOVE_PER_STEP", "time_step", "a_priori_tau_c",
+           "PAPER_DT_FACTOR", "DRAG_STEPS_PER_TAU_P", "MAX_MOVE_PER_STEP", "time_step", "shell_width", "a_priori_tau_c",
            "IGNITION_RATIO", "regime", "START_RULES", "initial_temperature"]
 
 #: Stokes numbers of the paper's study (section II, Figs. 1-7). [-]
@@ -76,6 +76,18 @@ NO_DRAG_STEP_TAU_C = 0.5
 #: step moved T by +1.1 % (2.5 error bars) against the paper's rule, 0.125 did not; the splitting
 #: error of the drag in shear grows with (dt/tau_p)(gamma dt), not with (dt/tau_p)^2 alone. [-]
 MAX_STRAIN_PER_STEP = 0.125
+#: Shell-width rule (:func:`shell_width`): ``delta = clip(min(SHELL_EXCURSION_FACTOR * xi, a + b
+#: lambda), *SHELL_WIDTH_BOUNDS)``, ``xi = sqrt(3 T) s_max / gamma`` the a-priori peculiar excursion
+#: of a particle between two global rebuilds (``T`` the theory's steady temperature, ``s_max``
+#: the engine's strain horizon) and ``lambda`` the Enskog mean free path. A thin shell costs shell
+#: events (re-listings) once excursions reach it, a thick one costs neighbours (``R^3``) in every
+#: prediction pass. Measured at the 12 points St 1, 3.5, 5, 10 x phi 0.05, 0.15, 0.30 (L 48,
+#: widths 0.1-1.8; benchmarks/shell_width.py): the best width is 0.2 at St 1 (quenched; 1.4-2.6x
+#: faster per collision than 0.9), 0.5 at phi 0.30, ~0.9 at phi 0.15 and 1.3-1.8 at St 5-10,
+#: phi 0.05. Without shear the engine's own width (the mean free path clipped to [0.8, 0.9]). [-, a]
+SHELL_EXCURSION_FACTOR = 3.0
+SHELL_FREE_PATH = (0.35, 0.55)
+SHELL_WIDTH_BOUNDS = (0.2, 1.5)
 #: Paper rule, dilute agitated limit (section II, "dt << a/sqrt(T)"): largest move per step. [a]
 MAX_MOVE_PER_STEP = 0.05
 
@@ -138,6 +150,27 @@ def a_priori_tau_c(St: float, phi: float, e: float = 1.0, shear_rate: float = 1.
     from sheardiff import theory
 
     return float(theory.a_priori_tau_c(St, phi, e, shear_rate, T0))
+
+
+def shell_width(*, St: float, phi: float, e: float, shear_rate: float, T0: float) -> float:
+    """Width ``delta_shell`` of the engine's neighbour-list shells by the rule of the module
+    docstring (a numerical choice: any width gives the same collisions). [a]
+
+    St : Stokes number (inf without drag). [-] phi : volume fraction. [-] e : restitution. [-]
+    shear_rate : gamma. [1/time] T0 : initial granular temperature. [(gamma a)^2]
+    """
+    from sheardiff.sim import nlist
+
+    if not shear_rate > 0:
+        return float(nlist.default_shell_width(phi))
+    from sheardiff import theory
+
+    T = float(theory.a_priori_temperature(St, phi, e, shear_rate, T0))
+    excursion = math.sqrt(3.0 * max(T, 0.0)) * nlist.strain_horizon(phi, shear_rate) / shear_rate
+    a, b = SHELL_FREE_PATH
+    delta = min(SHELL_EXCURSION_FACTOR * excursion, a + b * nlist.mean_free_path(phi))
+    lo, hi = SHELL_WIDTH_BOUNDS
+    return float(min(max(delta, lo), hi))
 
 
 def time_step(*, St: float, tau_p: float, phi: float, e: float, shear_rate: float, T0: float,

@@ -151,11 +151,9 @@ def test_thin_shells_and_a_tiny_capacity_still_match_brute_force(monkeypatch):
     is unchanged."""
     from sheardiff.sim import nlist
 
-    monkeypatch.setattr(nlist, "SHELL_MIN", 0.05)
-    monkeypatch.setattr(nlist, "SHELL_MAX", 0.05)
     monkeypatch.setattr(nlist, "S_MAX", 0.05)
     monkeypatch.setattr(nlist, "INITIAL_CAPACITY", 1)
-    p = SimParams(phi=0.25, St=2.0, e=0.8, L=9.0, T0=3.0, seed=7, tc_time=0.0)
+    p = SimParams(phi=0.25, St=2.0, e=0.8, L=9.0, T0=3.0, seed=7, tc_time=0.0, shell_width=0.05)
     s = engine.init(p)
     s.dt = 0.2
     s0 = s

@@ -139,10 +139,8 @@ def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, p
     r_ij = S(s)(Yhat_i - Yhat_j) + e_i - e_j for all listed-radius pairs, and every pair that is
     not listed apart (no unlisted pair at contact)."""
     if shell is not None:
-        monkeypatch.setattr(nlist, "SHELL_MIN", shell)
-        monkeypatch.setattr(nlist, "SHELL_MAX", shell)
         monkeypatch.setattr(nlist, "S_MAX", 0.4)
-    p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2)
+    p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2, shell_width=shell)
     s = engine.init(p)
     s.dt = dt
     worst_e, worst_margin, worst_err = 0.0, math.inf, 0.0
@@ -172,3 +170,23 @@ def test_spatial_sorting_keeps_the_public_particle_order(monkeypatch):
     assert a.n_collisions == b.n_collisions > 0
     for name in ("x", "v", "disp"):
         np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-9)
+
+
+def test_collisions_do_not_depend_on_the_shell_width():
+    """The shell width is a numerical choice: a thin shell (many re-listings) and a thick one
+    (many neighbours) give the same collisions, pair by pair, at the same times (to roundoff;
+    compared before chaos amplifies the roundoff)."""
+    logs = []
+    for width in (0.1, 1.5):
+        p = SimParams(phi=0.3, St=3.0, L=12.0, T0=2.0, seed=4, shell_width=width)
+        s = engine.init(p)
+        log = {"capacity": 20000}
+        s = engine.advance(s, p, 20, event_log=log)
+        logs.append((log, s))
+    (a, sa), (b, sb) = logs
+    assert sa.n_shell > 3 * sb.n_shell and sa.list_geometry.radius < sb.list_geometry.radius
+    n = min(len(a["t"]), len(b["t"]))
+    assert n > 300
+    k = n // 2  # the first half: roundoff has not grown yet
+    np.testing.assert_array_equal(np.sort(a["pairs"][:k], axis=1), np.sort(b["pairs"][:k], axis=1))
+    np.testing.assert_allclose(a["t"][:k], b["t"][:k], rtol=0, atol=1e-9)

@@ -151,6 +151,9 @@ def format_summary(result) -> str:
               help="TC model contact duration [1/gamma]: a collision within this time of a partner's previous "
                    "one is elastic (0 = off; default 0 for e = 1, 1e-4 for e < 1).")
 @click.option("--max-time", "max_time", default=None, metavar="FLOAT", help="Cap on simulated time (transient included).")
+@click.option("--shell-width", "shell_width", default=None, metavar="FLOAT",
+              help="Neighbour-list shell width [a] in [0.05, 4]: a numerical choice that leaves the collisions "
+                   "unchanged (default: sheardiff.settings.shell_width, from the a-priori T).")
 @click.option("--out", "out", default=None, type=click.Path(dir_okay=False), help="Write the run as netCDF.")
 @click.option("--json", "json_path", default=None, type=click.Path(dir_okay=False),
               help="Write the summary as strict JSON (inf, -inf, nan as the strings \"inf\", \"-inf\", \"nan\").")
@@ -169,7 +172,7 @@ def format_summary(result) -> str:
               help="Hydrodynamic dissipation factor (Sangani et al. 1996): drag rate x R_diss, tau_p -> tau_p/R_diss.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar, no table.")
 def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_particle, dt_rule, dt, dt_factor,
-            max_time, tc_time, out, json_path, checkpoint, checkpoint_every, trajectory, trajectory_every,
+            max_time, tc_time, shell_width, out, json_path, checkpoint, checkpoint_every, trajectory, trajectory_every,
             trajectory_transient, R_diss, quiet):
     """Run one discrete particle simulation and print its summary."""
     # numba >= 0.59 warns that JIT_FLAGS' nopython=True is redundant; keep stderr to one line
@@ -195,6 +198,8 @@ def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_pa
     )
     if tc_time is not None:
         kwargs["tc_time"] = _number(tc_time, "tc_time")
+    if shell_width is not None:
+        kwargs["shell_width"] = _number(shell_width, "shell_width")
     every = _number(checkpoint_every, "checkpoint_every")
     if not every > 0:
         raise ParameterError(f"checkpoint_every must be > 0 seconds; got {checkpoint_every}")

@@ -198,7 +198,7 @@ def _flag_message(flag: int) -> str:
 def kernel_config(state: State, params: SimParams) -> KernelConfig:
     """The kernel's constants for ``state`` under ``params``."""
     gamma = float(params.shear_rate)
-    geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma)
+    geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma, params.shell_width)
     tau_p = float(params.tau_p)
     return KernelConfig(L=float(params.L), gamma=gamma, e=float(params.e),
                         tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
@@ -332,7 +332,8 @@ def melt(x, params: SimParams, rng, collisions_per_particle: float = _seed.MELT_
     """Melt a configuration with this engine's exact hard-sphere dynamics (no drag, no shear,
     Maxwellian ``T = 1`` from ``rng``, ``dt = MELT_DT``) for ``collisions_per_particle``
     collisions per particle; returns the wrapped positions. [a]"""
-    mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, start="given", e=1.0, dt=MELT_DT)
+    mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, start="given", e=1.0, dt=MELT_DT,
+                 shell_width=None)
     s = make_state(x, _seed.maxwellian(x.shape[0], 1.0, rng), MELT_DT)
     target = 0.5 * collisions_per_particle * x.shape[0]
     while s.n_collisions < target:

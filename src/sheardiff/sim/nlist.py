@@ -63,6 +63,8 @@ SHELL_MAX = 0.9
 S_MAX = 0.08
 S_MAX_DILUTE = 0.2
 DENSE_PHI = 0.2
+#: Range of a shell width given by the caller (``shell_geometry(..., delta=)``). [a]
+SHELL_WIDTH_RANGE = (0.05, 4.0)
 #: First guess of the neighbour capacity per particle (grown on overflow). [-]
 INITIAL_CAPACITY = 16
 
@@ -139,10 +141,33 @@ def _g0_cs(phi: float) -> float:
     return (1.0 - 0.5 * phi) / (1.0 - phi) ** 3
 
 
-def shell_geometry(L: float, phi: float, gamma: float) -> ShellGeometry:
+def mean_free_path(phi: float) -> float:
+    """Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2) phi g0_CS)``. [a]"""
+    return 1.0 / (3.0 * math.sqrt(2.0) * phi * _g0_cs(phi))
+
+
+def default_shell_width(phi: float) -> float:
+    """The engine's own shell width: the mean free path clipped to ``[SHELL_MIN, SHELL_MAX]``. [a]"""
+    return min(max(mean_free_path(phi), SHELL_MIN), SHELL_MAX)
+
+
+def strain_horizon(phi: float, gamma: float) -> float:
+    """Strain ``s_max`` between global rebuilds: ``S_MAX`` at ``phi >= DENSE_PHI``, else
+    ``S_MAX_DILUTE``; ``inf`` without shear. [-]"""
+    if not gamma > 0:
+        return math.inf
+    return S_MAX if phi >= DENSE_PHI else max(S_MAX, S_MAX_DILUTE)
+
+
+def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = None) -> ShellGeometry:
     """Choose ``delta_shell``, ``s_max`` and ``R`` for a box ``L`` at volume fraction ``phi``. [a, -]
 
-    ``delta_shell`` is the Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2)
+    ``delta`` : the shell width chosen by the caller (a run's ``SimParams.shell_width``, whose
+    rule is :func:`sheardiff.settings.shell_width`), in :data:`SHELL_WIDTH_RANGE`; ``None``: the
+    engine's own choice below. Any width gives the same collisions (the list stays complete);
+    it only trades shell events against neighbours.
+
+    Without ``delta``, ``delta_shell`` is the Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2)
     phi g0_CS)`` clipped to ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path
     relists at every flight, a thicker one costs neighbours: ``phi R^3`` per particle), ``s_max =
     S_MAX`` in shear (``S_MAX_DILUTE`` below ``DENSE_PHI``). Measured (``benchmarks/engine_dt.py``, L = 48, dt = tau_p/10): at St 5,
@@ -152,9 +177,14 @@ def shell_geometry(L: float, phi: float, gamma: float) -> ShellGeometry:
     larger ``R``. When ``R`` would exceed ``L/3`` (fewer than three cells)
     ``R = L/3`` and the shell and horizon shrink in proportion.
     """
-    lam = 1.0 / (3.0 * math.sqrt(2.0) * phi * _g0_cs(phi))
-    delta = min(max(lam, SHELL_MIN), SHELL_MAX)
-    s_max = (S_MAX if phi >= DENSE_PHI else max(S_MAX, S_MAX_DILUTE)) if gamma > 0 else math.inf
+    if delta is None:
+        delta = default_shell_width(phi)
+    else:
+        lo, hi = SHELL_WIDTH_RANGE
+        if not lo <= delta <= hi:
+            raise ValueError(f"shell width must be in [{lo}, {hi}] a; got {delta}")
+        delta = float(delta)
+    s_max = strain_horizon(phi, gamma)
     sig = float(sigma_min(s_max)) if gamma > 0 else 1.0
     R = (2.0 + 2.0 * delta) / sig
     R_cap = (L / 3.0) * (1.0 - 1e-6)
