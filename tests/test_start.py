@@ -108,3 +108,42 @@ def test_cli_simulate_start_hot_reports_the_start(tmp_path):
     assert s["start"] == "hot" and s["T0"] == pytest.approx(hot_start_temperature(5.0, s["inputs"]["phi"]))
     bad = CliRunner().invoke(main, ["simulate", "--St", "5", "--phi", "0.1", "--start", "cold", "--T0", "2"])
     assert bad.exit_code == 2 and "start='cold' means T0 = 0" in bad.output
+
+
+def test_auto_start_is_hot_where_the_a_priori_state_is_ignited_and_unique():
+    from sheardiff import theory
+
+    for St, phi in ((10.0, 0.3), (5.0, 0.15), (3.5, 0.3)):
+        branches = theory.ignited(St, phi, 1.0)
+        assert settings.regime([b.tau_p_over_tau_c for b in branches], [b.T for b in branches])[0] == "ignited"
+        p = SimParams(St=St, phi=phi, start="auto")
+        assert p.start == "hot" and p.T0 == pytest.approx(hot_start_temperature(St, phi, 1.0, 1.0))
+    # quenched a priori, below the coexistence bound, without drag: cold
+    for kw in (dict(St=1.0, phi=0.05), dict(St=10.0, phi=0.01), dict(St=float("inf"), phi=0.2)):
+        p = SimParams(start="auto", **kw)
+        assert p.start == "cold" and p.T0 == 0.0
+    assert settings.AUTO_HOT_MIN_PHI > 0.01  # measured coexistence at phi 0.005 and 0.01 (Fig. 11)
+
+
+def test_auto_start_resolves_to_the_key_of_the_start_it_chooses():
+    for St, phi, chosen in ((10.0, 0.3, "hot"), (1.0, 0.05, "cold")):
+        auto = RunSpec.from_inputs(St=St, phi=phi, start="auto")
+        same = RunSpec.from_inputs(St=St, phi=phi, start=chosen)
+        assert auto.params.start == chosen
+        assert run_key(auto.key_inputs()) == run_key(same.key_inputs())
+
+
+def test_auto_start_refuses_an_explicit_T0():
+    with pytest.raises(ParameterError, match="auto"):
+        SimParams(St=10.0, phi=0.3, start="auto", T0=5.0)
+
+
+def test_the_study_starts_auto_and_the_sweep_cli_accepts_it():
+    from sheardiff.cli.reproduce import study_points
+    from sheardiff.cli.reproduce import QUICK
+    from sheardiff.cli.sweep import parse_starts
+
+    assert settings.PAPER.start == settings.QUICK.start == "auto"
+    starts = {(pt["St"], pt["phi"]): RunSpec.from_inputs(pt).params.start for pt in study_points(QUICK)}
+    assert starts[(10.0, 0.3)] == "hot" and starts[(1.0, 0.05)] == "cold"
+    assert parse_starts("auto") == ["auto"]
