@@ -111,9 +111,7 @@ class SimParams:
         ``"hot"`` (``T0`` at the ignited branch of the kinetic theory, the rule
         :func:`sheardiff.settings.initial_temperature`) or ``"given"`` (an explicit ``T0 > 0``);
         ``None`` = ``"cold"`` if ``T0`` is 0 or not given, else ``"given"``. A hot start with
-        ``T0 > 0`` keeps that ``T0`` (a summary's inputs fed back). ``"auto"``: hot where the
-        a-priori state is ignited and unique, else cold (:func:`sheardiff.settings.auto_start`;
-        the field then holds the resolved ``"hot"`` or ``"cold"``). [-]
+        ``T0 > 0`` keeps that ``T0`` (a summary's inputs fed back). [-]
     seed : RNG seed; same seed and build give a bit-identical run. [-]
     collisions_per_particle : collisions each particle experiences during averaging. [-]
     dt_factor : the paper rule's ``dt = min(tau_p, tau_c) / dt_factor`` (section II: 50). [-]
@@ -226,12 +224,6 @@ class SimParams:
         if start is None:
             start = "cold" if not T0 else "given"
         _check(start in START_RULES, f"start must be one of {', '.join(START_RULES)}; got {start!r}")
-        if start == "auto":  # resolved here: the run (and its store key) says "hot" or "cold"
-            _check(not T0, f"start='auto' chooses T0 itself; got T0 = {T0} (use start='given')")
-            from sheardiff.settings import auto_start
-
-            St = float(self.St) if self.St is not None else math.inf
-            start = auto_start(St=St, phi=self.phi, e=self.e, shear_rate=self.shear_rate)
         if start == "cold":
             _check(not T0, f"start='cold' means T0 = 0; got T0 = {T0} (use start='given')")
             T0 = 0.0

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 __all__ = ["StudySettings", "PAPER", "QUICK", "PAPER_ST", "PAPER_PHI", "DT_RULES", "DEFAULT_DT_RULE",
            "PAPER_DT_FACTOR", "DRAG_STEPS_PER_TAU_P", "MAX_MOVE_PER_STEP", "time_step", "shell_width", "a_priori_tau_c",
-           "IGNITION_RATIO", "regime", "START_RULES", "AUTO_HOT_MIN_PHI", "auto_start", "initial_temperature"]
+           "IGNITION_RATIO", "regime", "START_RULES", "initial_temperature"]
 
 #: Stokes numbers of the paper's study (section II, Figs. 1-7). [-]
 PAPER_ST = (10.0, 5.0, 3.5, 1.0)
@@ -41,9 +41,6 @@ class StudySettings:
     L : box side (section II: ``L/a ~ 48``). [a]
     collisions_per_particle : collisions per particle in the averaging window (section II: 600). [-]
     seeds : independent runs per point. [-]
-    start : how every run starts (``SimParams.start``): ``"auto"`` starts the ignited points hot,
-        which skips their ignition from rest and leaves the steady state as it is (the grid's
-        phi >= 0.05 has one steady state per point; :func:`auto_start`). [-]
     St, phi : the grid. [-]
     name : label used by the figures and the report.
     """
@@ -52,7 +49,6 @@ class StudySettings:
     L: float
     collisions_per_particle: float
     seeds: int = 1
-    start: str = "auto"
     St: tuple = PAPER_ST
     phi: tuple = PAPER_PHI
 
@@ -122,36 +118,8 @@ def regime(ignited_ratio, ignited_T) -> tuple[str, int | None]:
 
 
 #: How a run may start (``SimParams.start``): ``"cold"`` = ``T0 = 0`` (every run of the paper),
-#: ``"hot"`` = ``T0`` on the ignited branch of the kinetic theory, ``"given"`` = an explicit ``T0``,
-#: ``"auto"`` = hot where the a-priori state is ignited and unique, else cold (:func:`auto_start`).
-START_RULES = ("cold", "hot", "given", "auto")
-#: ``"auto"`` starts hot only at ``phi >=`` this: below it a cold and a hot start can end in
-#: different states (measured coexistence at phi 0.005 and 0.01, none at phi >= 0.02; docs/theory.md
-#: sections 10-12, Fig. 11). [-]
-AUTO_HOT_MIN_PHI = 0.02
-
-
-def auto_start(*, St: float, phi: float, e: float = 1.0, shear_rate: float = 1.0) -> str:
-    """``"hot"`` or ``"cold"``: the start that ``start="auto"`` resolves to. [-]
-
-    Hot where the a-priori state (:func:`regime` on the kinetic theory's ignited branches, the
-    rule of the paper's two ``tau_c`` estimates) is ignited and ``phi >= AUTO_HOT_MIN_PHI``: the
-    run then skips the ignition from rest and relaxes from near its steady ``T`` (a transient of
-    about ``3 tau_p`` instead of ``2-4`` times longer); the steady state is the same (measured at
-    St 10, phi 0.30, L 48: T over t = 100-250 is 72.49 and 72.34 from hot starts, 72.27 and 72.56
-    from cold ones). Cold elsewhere (quenched states, the coexistence region, no drag or shear).
-
-    St : Stokes number. [-] phi : volume fraction. [-] e : restitution. [-] shear_rate : gamma. [1/time]
-    """
-    if not (shear_rate > 0 and math.isfinite(St)) or phi < AUTO_HOT_MIN_PHI:
-        return "cold"
-    from sheardiff import theory
-
-    branches = theory.ignited(St, phi, e)
-    if not branches:
-        return "cold"
-    kind, _ = regime([b.tau_p_over_tau_c for b in branches], [b.T for b in branches])
-    return "hot" if kind == "ignited" else "cold"
+#: ``"hot"`` = ``T0`` on the ignited branch of the kinetic theory, ``"given"`` = an explicit ``T0``.
+START_RULES = ("cold", "hot", "given")
 
 
 def initial_temperature(start: str, *, St: float, phi: float, e: float = 1.0, shear_rate: float = 1.0) -> float:

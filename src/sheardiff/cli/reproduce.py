@@ -17,11 +17,9 @@ from sheardiff.cli.sweep import load_run_fn, sweep_options
 from sheardiff.settings import PAPER, QUICK as _QUICK
 
 #: The paper's study (section II), from :mod:`sheardiff.settings`. [-]
-FULL = {"L": PAPER.L, "collisions_per_particle": PAPER.collisions_per_particle, "seeds": PAPER.seeds,
-        "start": PAPER.start}
+FULL = {"L": PAPER.L, "collisions_per_particle": PAPER.collisions_per_particle, "seeds": PAPER.seeds}
 #: The quick variant: same grid, smaller box and shorter averaging (:data:`sheardiff.settings.QUICK`).
-QUICK = {"L": _QUICK.L, "collisions_per_particle": _QUICK.collisions_per_particle, "seeds": _QUICK.seeds,
-         "start": _QUICK.start}
+QUICK = {"L": _QUICK.L, "collisions_per_particle": _QUICK.collisions_per_particle, "seeds": _QUICK.seeds}
 
 
 def study_points(variant: dict, e: float = 1.0, max_time=None, dt_rule: str | None = None) -> list[dict]:
@@ -30,7 +28,7 @@ def study_points(variant: dict, e: float = 1.0, max_time=None, dt_rule: str | No
 
     return grid_points(PAPER_ST, PAPER_PHI, seeds=variant["seeds"], e=e, L=variant["L"],
                        collisions_per_particle=variant["collisions_per_particle"], max_time=max_time,
-                       dt_rule=dt_rule, start=variant.get("start", "cold"))
+                       dt_rule=dt_rule)
 
 
 @click.command(name="reproduce")

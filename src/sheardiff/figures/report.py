@@ -104,11 +104,6 @@ def render(study, figures=()) -> str:
     n_runs = len(study.runs)
     lines.append(f"Runs used: {n_runs} complete; (St, phi) points: {len(pts)}; e = {study.e:g}; "
                  f"failed runs in the store: {len(study.failed)}.")
-    if n_runs and "start" in study.runs:
-        starts = study.runs["start"].fillna("cold").astype(str).value_counts()
-        lines.append("Starts: " + ", ".join(f"{n} {k}" for k, n in starts.items())
-                     + " (the study starts `auto`: hot where the a-priori state is ignited and unique, "
-                       "else cold; the steady state does not depend on it at phi >= 0.02).")
     for note in study.notes:
         lines.append(f"- note: {note}")
     if len(study.failed):
