@@ -46,79 +46,72 @@ def _bin(xc, w, nc):
 
 
 @njit(**JIT_FLAGS)
-def _scan_pairs(x, L, delta, cutoff, pi, pj):
-    """Fill pi/pj with pairs (i < j) closer than cutoff; returns the number found (may exceed
-    the capacity, then only the first ``len(pi)`` are stored).
-
-    Particles are sorted by cell (counting sort, stable in i) into one array per coordinate,
-    and every x3 column carries ghost copies of its last and first cell (shifted by -L, +L in
-    x3) at both ends, so that the cells ``cz-1, cz, cz+1`` of a column are one run of the sorted
-    arrays at one image shift: no minimum-image branches and no periodic special cases in the
-    inner loop. The image shift of a column (``-L, 0, +L`` in x1 for a wrapped column; ``L`` in
-    x2 and ``delta`` in x1 across the Lees-Edwards boundary) is subtracted from particle i once.
+def _cell_starts(x, L, nc, start):
+    """Count the particles of every cell (index ``(c1 nc + c2) nc + c3``, x1 slowest, the order
+    of :func:`.nlist.sort_order`) into ``start[1:]`` and prefix-sum them, so that cell ``c``
+    holds the sorted positions ``start[c] .. start[c+1]``; ``start`` has ``nc^3 + 1`` entries.
+    Returns True when ``x`` is already in cell order (then those positions are the indices). [-]
     """
-    N = x.shape[0]
-    nc = n_cells(L, cutoff)
     w = L / nc
-    nz = nc + 2  # x3 cells -1 .. nc of a column (ghosts at both ends)
-    cell_z = np.empty(N, dtype=np.int64)
-    cell_col = np.empty(N, dtype=np.int64)
-    start = np.zeros(nc * nc * nz + 1, dtype=np.int64)  # runs of the (column, z) grid
-    for i in range(N):
-        cz = _bin(x[i, 2], w, nc)
-        col = _bin(x[i, 0], w, nc) * nc + _bin(x[i, 1], w, nc)
-        cell_z[i] = cz
-        cell_col[i] = col
-        start[col * nz + (cz + 1) + 1] += 1  # (counts go one entry up, for the prefix sum)
-        if cz == 0:  # ghost of cell 0 at the top end of the column
-            start[col * nz + (nc + 1) + 1] += 1
-        if cz == nc - 1:  # ghost of cell nc - 1 at the bottom end
-            start[col * nz + 0 + 1] += 1
-    for c in range(nc * nc * nz):
+    start[:] = 0
+    prev = 0
+    in_order = True
+    for i in range(x.shape[0]):
+        c = (_bin(x[i, 0], w, nc) * nc + _bin(x[i, 1], w, nc)) * nc + _bin(x[i, 2], w, nc)
+        if c < prev:
+            in_order = False
+        prev = c
+        start[c + 1] += 1
+    for c in range(nc * nc * nc):
         start[c + 1] += start[c]
-    M = start[nc * nc * nz]
-    s0 = np.empty(M, dtype=np.float64)
-    s1 = np.empty(M, dtype=np.float64)
-    s2 = np.empty(M, dtype=np.float64)
-    sid = np.empty(M, dtype=np.int64)
+    return in_order
+
+
+@njit(**JIT_FLAGS)
+def _gather_by_cell(x, L, nc, start, xs, sid):
+    """Stable counting sort of ``x`` by cell into ``xs`` (positions) and ``sid`` (indices), with
+    the cell starts of :func:`_cell_starts`."""
+    w = L / nc
     fill = start[:-1].copy()
-    for i in range(N):
-        cz = cell_z[i]
-        col = cell_col[i]
-        for g in range(3):  # the cell itself, and its ghost at the other end of the column
-            if g == 0:
-                z = cz + 1
-                sh = 0.0
-            elif g == 1 and cz == 0:
-                z = nc + 1
-                sh = L
-            elif g == 2 and cz == nc - 1:
-                z = 0
-                sh = -L
-            else:
-                continue
-            k = col * nz + z
-            s = fill[k]
-            fill[k] += 1
-            s0[s] = x[i, 0]
-            s1[s] = x[i, 1]
-            s2[s] = x[i, 2] + sh
-            sid[s] = i
-    npair = 0
-    cap = pi.shape[0]
+    for i in range(x.shape[0]):
+        c = (_bin(x[i, 0], w, nc) * nc + _bin(x[i, 1], w, nc)) * nc + _bin(x[i, 2], w, nc)
+        k = fill[c]
+        fill[c] += 1
+        xs[k, 0] = x[i, 0]
+        xs[k, 1] = x[i, 1]
+        xs[k, 2] = x[i, 2]
+        sid[k] = i
+
+
+@njit(**JIT_FLAGS)
+def _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf):
+    """Enter every pair closer than ``cutoff`` in both rows of ``nbr``/``nn`` (``nn`` zero on
+    entry), in the order the scan finds them; a row longer than the capacity is counted in
+    ``nn`` but not written.
+
+    ``xs`` are the positions in cell order (cells of :func:`_cell_starts`), ``sid`` their
+    particle indices (the rows). The cells ``cz-1, cz, cz+1`` of a column are one run of ``xs``
+    except at the ends of the column, where the run is two parts: the cell across the x3 boundary
+    is taken with its image shift ``-L`` or ``+L`` added to the candidate's x3 (the same
+    arithmetic as a ghost copy). The image shift of a column (``-L, 0, +L`` in x1 for a wrapped
+    column; ``L`` in x2 and ``delta`` in x1 across the Lees-Edwards boundary) is subtracted from
+    particle i once. The candidates of particle i are tested without a branch (their positions
+    go to ``buf``, the count advances by the test), then its pairs are entered.
+    """
+    cap = nbr.shape[1]
     cut2 = cutoff * cutoff
+    w = L / nc
     # half stencil: the 9 cells of the row above (x1 shifted by -delta across the top boundary),
     # the 4 "forward" cells of the own row and the own cell (later particles only); with at least
     # 3 cells per side every unordered pair is visited exactly once
     for cxi in range(nc):
         for cy in range(nc):
             for cz in range(nc):
-                own = (cxi * nc + cy) * nz + cz + 1
+                own = (cxi * nc + cy) * nc + cz
                 for s in range(start[own], start[own + 1]):
-                    i = sid[s]
-                    xi0 = s0[s]
-                    xi1 = s1[s]
-                    xi2 = s2[s]
+                    xi0 = xs[s, 0]
+                    xi1 = xs[s, 1]
+                    xi2 = xs[s, 2]
                     # row above: three x1 columns around the (shifted) x1 cell, cells cz-1 .. cz+1
                     # (no integer division or modulo here: they cost more than the scan itself)
                     cy2 = cy + 1
@@ -141,24 +134,22 @@ def _scan_pairs(x, L, delta, cutoff, pi, pj):
                     # row above, the own column (later particles of cells cz, cz+1), the next x1
                     # column. One loop body (no helper taking the arrays: in this loop the
                     # reference counts of array arguments would cost more than the distances).
+                    m = 0
                     for run in range(5):
                         if run < 3:
                             cx2 = u0 + run - 1
-                            m = m0
+                            mm = m0
                             if cx2 < 0:
                                 cx2 += nc
-                                m -= 1
+                                mm -= 1
                             elif cx2 >= nc:
                                 cx2 -= nc
-                                m += 1
-                            b0 = (cx2 * nc + cy2) * nz + cz
-                            lo = start[b0]
-                            hi = start[b0 + 3]
-                            y0 = xi0 - (sh1 + m * L)
+                                mm += 1
+                            base = (cx2 * nc + cy2) * nc
+                            y0 = xi0 - (sh1 + mm * L)
                             y1 = xi1 - sh2
                         elif run == 3:
-                            lo = s + 1
-                            hi = start[own + 2]
+                            base = own - cz
                             y0 = xi0
                             y1 = xi1
                         else:
@@ -167,33 +158,90 @@ def _scan_pairs(x, L, delta, cutoff, pi, pj):
                             if cx2 == nc:
                                 cx2 = 0
                                 sh = L
-                            b0 = (cx2 * nc + cy) * nz + cz
-                            lo = start[b0]
-                            hi = start[b0 + 3]
+                            base = (cx2 * nc + cy) * nc
                             y0 = xi0 - sh
                             y1 = xi1
-                        for bb in range(lo, hi):
-                            r1 = y0 - s0[bb]
-                            r2 = y1 - s1[bb]
-                            r3 = xi2 - s2[bb]
-                            if r1 * r1 + r2 * r2 + r3 * r3 < cut2:
-                                if npair < cap:
-                                    j = sid[bb]
-                                    if i < j:
-                                        pi[npair] = i
-                                        pj[npair] = j
-                                    else:
-                                        pi[npair] = j
-                                        pj[npair] = i
-                                npair += 1
-    return npair
+                        for part in range(2):
+                            zs = 0.0
+                            if part == 0:
+                                if run == 3:  # later particles of the own cell, and cell cz+1
+                                    lo = s + 1
+                                    hi = start[base + min(cz + 2, nc)]
+                                elif cz == 0:  # cell nc-1 below the x3 boundary
+                                    lo = start[base + nc - 1]
+                                    hi = start[base + nc]
+                                    zs = -L
+                                else:
+                                    lo = start[base + cz - 1]
+                                    hi = start[base + min(cz + 2, nc)]
+                            else:
+                                if cz == nc - 1:  # cell 0 above the x3 boundary
+                                    lo = start[base]
+                                    hi = start[base + 1]
+                                    zs = L
+                                elif cz == 0 and run != 3:
+                                    lo = start[base]
+                                    hi = start[base + 2]
+                                else:
+                                    continue
+                            for bb in range(lo, hi):
+                                r1 = y0 - xs[bb, 0]
+                                r2 = y1 - xs[bb, 1]
+                                r3 = xi2 - (xs[bb, 2] + zs)
+                                buf[m] = bb
+                                m += r1 * r1 + r2 * r2 + r3 * r3 < cut2
+                    i = sid[s]
+                    for k in range(m):
+                        j = sid[buf[k]]
+                        a = nn[i]
+                        if a < cap:
+                            nbr[i, a] = j
+                        nn[i] = a + 1
+                        b = nn[j]
+                        if b < cap:
+                            nbr[j, b] = i
+                        nn[j] = b + 1
+
+
+@njit(**JIT_FLAGS)
+def pair_rows(x, L, delta, cutoff, nbr, nn):
+    """Rows of the pair list: ``nbr[i, :nn[i]]`` are the ``j`` whose sheared minimum-image
+    distance to ``i`` is ``< cutoff``, each pair entered in both rows in the order of the scan
+    (:func:`_scan_rows`). Returns the longest row; when it exceeds the capacity ``nbr.shape[1]``
+    the rows are cut there (``nn`` still counts them all): enlarge ``nbr`` and call again. [-]
+
+    When ``x`` is in cell order (:func:`.nlist.sort_order` with the same cells, as after the
+    engine's spatial sort) the scan reads it in place; otherwise a sorted copy is made first.
+
+    x : wrapped positions (N, 3). [a]
+    L : box side. [a]
+    delta : Lees-Edwards offset at the build time. [a]
+    cutoff : pair distance, at most L/3. [a]
+    nbr : rows, (N, capacity) int32 (written); nn : row lengths, (N,) (written). [-]
+    """
+    N = x.shape[0]
+    nc = n_cells(L, cutoff)
+    start = np.empty(nc * nc * nc + 1, dtype=np.int64)
+    if _cell_starts(x, L, nc, start):
+        xs = x
+        sid = np.arange(N)
+    else:
+        xs = np.empty((N, 3))
+        sid = np.empty(N, dtype=np.int64)
+        _gather_by_cell(x, L, nc, start, xs, sid)
+    nn[:] = 0
+    buf = np.empty(N, dtype=np.int64)
+    _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf)
+    need = 0
+    for i in range(N):
+        need = max(need, nn[i])
+    return need
 
 
 @njit(**JIT_FLAGS)
 def build_pair_list(x, L, delta, cutoff):
-    """All pairs i < j with sheared minimum-image distance ``< cutoff``; returns (pair_i, pair_j).
-
-    Cell list sorted by cell (counting sort) for memory locality; pairs in the order found.
+    """All pairs i < j with sheared minimum-image distance ``< cutoff``; returns (pair_i, pair_j),
+    ordered by i (from :func:`pair_rows`).
 
     x : wrapped positions (N, 3). [a]
     L : box side. [a]
@@ -201,15 +249,27 @@ def build_pair_list(x, L, delta, cutoff):
     cutoff : pair distance, at most L/3. [a]
     """
     N = x.shape[0]
-    cap = 8 * N + 16
-    pi = np.empty(cap, dtype=np.int64)
-    pj = np.empty(cap, dtype=np.int64)
-    npair = _scan_pairs(x, L, delta, cutoff, pi, pj)
-    if npair > cap:
-        pi = np.empty(npair, dtype=np.int64)
-        pj = np.empty(npair, dtype=np.int64)
-        npair = _scan_pairs(x, L, delta, cutoff, pi, pj)
-    return pi[:npair].copy(), pj[:npair].copy()
+    nn = np.zeros(N, dtype=np.int64)
+    nbr = np.empty((N, 16), dtype=np.int32)
+    need = pair_rows(x, L, delta, cutoff, nbr, nn)
+    if need > nbr.shape[1]:
+        nbr = np.empty((N, need), dtype=np.int32)
+        pair_rows(x, L, delta, cutoff, nbr, nn)
+    npair = 0
+    for i in range(N):
+        npair += nn[i]
+    npair //= 2
+    pi = np.empty(npair, dtype=np.int64)
+    pj = np.empty(npair, dtype=np.int64)
+    p = 0
+    for i in range(N):
+        for k in range(nn[i]):
+            j = nbr[i, k]
+            if i < j:
+                pi[p] = i
+                pj[p] = j
+                p += 1
+    return pi, pj
 
 
 def brute_force_pairs(x, L, delta, cutoff):

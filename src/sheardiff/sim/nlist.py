@@ -53,7 +53,7 @@ from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import min_image
-from sheardiff.sim.cells import _bin, build_pair_list, sigma_min
+from sheardiff.sim.cells import _bin, pair_rows, sigma_min
 
 #: Shell radius bounds: ``delta_shell = clip(mean free path, SHELL_MIN, SHELL_MAX)``. [a]
 SHELL_MIN = 0.8
@@ -452,7 +452,7 @@ def relist(nl, x, disp, i, s, L, R, nc, cand):
 @njit(**JIT_FLAGS)
 def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
     """Global rebuild at ``t_b`` (``x`` wrapped, strain 0): every ``Yhat_i = x_i``, ``e_i = 0``, all
-    rows from the pair list within ``R`` (:func:`.cells.build_pair_list`), the cells refilled.
+    rows from the pair list within ``R`` (:func:`.cells.pair_rows`, written into the rows directly), the cells refilled.
 
     Returns the (possibly grown) list and the number of overflows handled by growing it.
     """
@@ -480,26 +480,13 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
         nn[i] = 0
     for i in range(N - 1, -1, -1):  # so that every cell lists its particles in index order
         _cell_insert(head, nxt, prv, cell_of, i, _cell_index(yhat[i, 0], yhat[i, 1], yhat[i, 2], w, nc))
-    pi, pj = build_pair_list(yhat, L, delta_b, R)
-    deg = np.zeros(N, dtype=np.int64)
-    for p in range(pi.shape[0]):
-        deg[pi[p]] += 1
-        deg[pj[p]] += 1
-    need = 0
-    for i in range(N):
-        need = max(need, deg[i])
+    need = pair_rows(yhat, L, delta_b, R, nl.nbr, nn)
     n_over = 0
     if need > nl.nbr.shape[1]:
+        nn[:] = 0  # nothing to copy: the rows are filled again
         nl = grow(nl, need + need // 4 + 1)
         n_over = 1
-    nbr = nl.nbr
-    for p in range(pi.shape[0]):
-        a = pi[p]
-        b = pj[p]
-        nbr[a, nn[a]] = b
-        nn[a] += 1
-        nbr[b, nn[b]] = a
-        nn[b] += 1
+        pair_rows(yhat, L, delta_b, R, nl.nbr, nn)
     nl.valid[0] = 1
     nl.n_relist[0] = 0
     return nl, n_over
