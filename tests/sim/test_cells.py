@@ -2,17 +2,26 @@
 import numpy as np
 import pytest
 
-from sheardiff.sim.cells import brute_force_pairs, build_pair_list, sigma_min
+from sheardiff.sim.cells import brute_force_pairs, build_pair_list, n_cells, pair_rows, sigma_min
+from sheardiff.sim.nlist import sort_order
 from sheardiff.sim.seed import random_sequential_addition
 
 
+def _in_cell_order(x, L, cutoff):
+    return np.ascontiguousarray(x[sort_order(x, L, n_cells(L, cutoff))])
+
+
+@pytest.mark.parametrize("in_cell_order", [False, True])
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 @pytest.mark.parametrize("L", [7.8, 12.0, 15.3])
-def test_pair_list_equals_brute_force(seed, L):
+def test_pair_list_equals_brute_force(seed, L, in_cell_order):
+    """Particles in any order (scanned from a sorted copy) and in cell order (scanned in place)."""
     rng = np.random.default_rng(seed)
     N = int(0.3 * L**3 / 4.18879)
     x = random_sequential_addition(N, L, rng)
     cutoff = 2.6
+    if in_cell_order:
+        x = _in_cell_order(x, L, cutoff)
     for delta in (0.0, rng.random() * L, L - 1e-3, 0.5 * L):
         pi, pj = build_pair_list(x, L, delta, cutoff)
         got = set(zip(pi.tolist(), pj.tolist()))
@@ -26,12 +35,11 @@ def test_sigma_min_is_the_smallest_singular_value():
         np.testing.assert_allclose(sigma_min(s), np.linalg.svd(S, compute_uv=False).min(), rtol=1e-12)
 
 
+@pytest.mark.parametrize("in_cell_order", [False, True])
 @pytest.mark.parametrize("L", [7.8, 12.0])
-def test_pair_list_equals_brute_force_for_particles_on_cell_faces(L):
+def test_pair_list_equals_brute_force_for_particles_on_cell_faces(L, in_cell_order):
     """Coordinates exactly on cell faces, at 0 and just below L (binning roundoff, ghost cells,
     images across every face), with Lees-Edwards offsets that put the shifted row anywhere."""
-    from sheardiff.sim.cells import n_cells
-
     rng = np.random.default_rng(11)
     cutoff = 2.5  # below the cell side, so that no pair sits exactly at the cutoff
     w = L / n_cells(L, cutoff)
@@ -39,8 +47,39 @@ def test_pair_list_equals_brute_force_for_particles_on_cell_faces(L):
     x = rng.choice(faces, size=(300, 3))
     x[::3] += rng.random((100, 3)) * 0.1  # some off the faces
     x %= L
+    if in_cell_order:
+        x = _in_cell_order(x, L, cutoff)
     for delta in (0.0, w, L - 1e-13, 0.37 * L, rng.random() * L):
         pi, pj = build_pair_list(x, L, delta, cutoff)
         got = set(zip(pi.tolist(), pj.tolist()))
         assert len(got) == len(pi)
         assert got == brute_force_pairs(x, L, delta, cutoff)
+
+
+@pytest.mark.parametrize("in_cell_order", [False, True])
+def test_pair_rows_report_a_row_beyond_the_capacity_and_fill_it_when_enlarged(in_cell_order):
+    """A capacity too small: the longest row is returned, the rows are cut at the capacity (their
+    first entries as in the full rows) and ``nn`` counts every neighbour; enlarged, every row is
+    the brute-force neighbour set (symmetric)."""
+    rng = np.random.default_rng(5)
+    L, cutoff = 12.0, 3.5
+    x = rng.random((500, 3)) * L
+    if in_cell_order:
+        x = _in_cell_order(x, L, cutoff)
+    delta = 0.4 * L
+    N = len(x)
+    nn = np.zeros(N, dtype=np.int64)
+    small = np.full((N, 3), -7, dtype=np.int32)
+    need = pair_rows(x, L, delta, cutoff, small, nn)
+    assert need == nn.max() > 3
+    counts = nn.copy()
+    full = np.zeros((N, need), dtype=np.int32)
+    assert pair_rows(x, L, delta, cutoff, full, nn) == need
+    np.testing.assert_array_equal(nn, counts)
+    for i in range(N):
+        k = min(nn[i], 3)
+        np.testing.assert_array_equal(small[i, :k], full[i, :k])
+        assert np.all(small[i, k:] == -7)  # nothing written beyond the row
+    pairs = {(i, int(j)) for i in range(N) for j in full[i, : nn[i]]}
+    assert all((j, i) in pairs for i, j in pairs)
+    assert {(i, j) for i, j in pairs if i < j} == brute_force_pairs(x, L, delta, cutoff)

@@ -1,5 +1,6 @@
 """Per-particle neighbour lists in the frozen shear frame: criterion, shell times, relisting,
 capacity overflow, and the criterion checked by brute force over sheared runs."""
+import hashlib
 import math
 
 import numpy as np
@@ -85,6 +86,63 @@ def test_global_rebuild_lists_the_brute_force_neighbours(seed):
     assert n_over == 1  # capacity 2 cannot hold the rows: detected and grown
     assert _rows(nl) == _brute_rows(nl.yhat, delta_b, 14.0, geom.radius)
     np.testing.assert_allclose(nl.yhat, x)  # strain 0: the reference points are the positions
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_global_rebuild_of_particles_in_cell_order_lists_the_brute_force_neighbours(seed):
+    """Particles already in cell order (as after the engine's spatial sort) are scanned in place."""
+    L = 14.0
+    rng = np.random.default_rng(seed)
+    geom = nlist.shell_geometry(L, 0.3, 1.0)
+    x = random_sequential_addition(200, L, rng)
+    x = np.ascontiguousarray(x[nlist.sort_order(x, L, geom.n_cells)])
+    for delta_b in (0.0, rng.random() * L, L - 1e-13):
+        nl = nlist.empty_list(len(x), geom.n_cells, 2)
+        nl, n_over = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, delta_b, L, geom.radius, geom.n_cells)
+        assert n_over == 1
+        assert _rows(nl) == _brute_rows(nl.yhat, delta_b, L, geom.radius)
+
+
+#: Regression pins (labelled as such): the first 16 hex digits of the SHA-256 of the rows
+#: ``nbr[i, :nn[i]]`` (in order) of :func:`nlist.rebuild` as version 0.4.0 filled them (pair list
+#: in scan order, then the rows), for uniform random points (seeded) in boxes ``(L, R)`` of 3 or 4
+#: cells per side, in their own order and in cell order (``True``), at the Lees-Edwards offsets
+#: ``0, 0.37 L, 0.5 L + 0.2``. The order of a row is the order in which the drift meets the
+#: candidate pairs: the same rows keep the engine's trajectories equal to the bit.
+_ROW_PINS = {
+    (7.8, 2.6, False): ('b29e1f82ef55a487', '9fac0ac314823803', '49ca58ab38a9ddb9'),
+    (7.8, 2.6, True): ('6824f4a183b0270e', '74520bfca31f20df', 'ae48a93039956d09'),
+    (12.0, 2.6, False): ('c7138319ffb487cf', '23fe7efbe3691d31', 'e169cf0a19d34c57'),
+    (12.0, 2.6, True): ('404484f26ececbf1', '9f1ab9fceacd5a87', 'c09a2cf7d74e7708'),
+    (12.0, 3.9, False): ('2b1ad93a1b151f25', '717576ef0bb43ecc', '8171422fa823c47d'),
+    (12.0, 3.9, True): ('0a877a3371da48fe', '2f2c912f1b2bd994', '2e04fc8af6a10180'),
+    (15.3, 5.0, False): ('c27763f54adf3771', 'aaa74aa4f0ea5af0', '8fe7785b36cef206'),
+    (15.3, 5.0, True): ('7766a4339ec94879', 'd8a4875da8f5831b', 'a998e75fab1c488c'),
+}
+
+
+def _row_digest(nl):
+    h = hashlib.sha256()
+    for i in range(len(nl.nn)):
+        h.update(np.asarray(nl.nbr[i, : nl.nn[i]], dtype="<i8").tobytes() + b"|")
+    return h.hexdigest()[:16]
+
+
+@pytest.mark.parametrize("key", list(_ROW_PINS))
+def test_global_rebuild_rows_keep_their_content_and_order(key):
+    L, R, in_cell_order = key
+    rng = np.random.default_rng(int(10 * L))
+    N = int(0.3 * L**3 / 4.18879)
+    nc = int(L // R)
+    x = rng.random((N, 3)) * L
+    if in_cell_order:
+        x = x[nlist.sort_order(x, L, nc)]
+    got = []
+    for delta_b in (0.0, 0.37 * L, 0.5 * L + 0.2):
+        nl = nlist.empty_list(N, nc)
+        nl, _ = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, R, nc)
+        got.append(_row_digest(nl))
+    assert tuple(got) == _ROW_PINS[key]
 
 
 @pytest.mark.parametrize("seed", range(3))
