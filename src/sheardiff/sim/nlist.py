@@ -470,7 +470,13 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
     head[:] = -1
     w = L / nc
     for i in range(N):
-        y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], 0.0, delta_b, L)
+        x1 = x[i, 0]
+        x2 = x[i, 1]
+        x3 = x[i, 2]
+        if 0.0 <= x1 < L and 0.0 <= x2 < L and 0.0 <= x3 < L:  # frozen_point at s = 0 returns x
+            y1, y2, y3 = x1, x2, x3
+        else:
+            y1, y2, y3 = frozen_point(x1, x2, x3, 0.0, delta_b, L)
         yhat[i, 0] = y1
         yhat[i, 1] = y2
         yhat[i, 2] = y3
@@ -478,8 +484,17 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
             pref[i, d] = disp[i, d]
         q[i] = 0.0
         nn[i] = 0
-    for i in range(N - 1, -1, -1):  # so that every cell lists its particles in index order
-        _cell_insert(head, nxt, prv, cell_of, i, _cell_index(yhat[i, 0], yhat[i, 1], yhat[i, 2], w, nc))
+    # _cell_insert written out (a helper taking the arrays costs ~30 ns per particle in reference
+    # counts here); backwards, so that every cell lists its particles in index order
+    for i in range(N - 1, -1, -1):
+        c = _cell_index(yhat[i, 0], yhat[i, 1], yhat[i, 2], w, nc)
+        h = head[c]
+        nxt[i] = h
+        prv[i] = -1
+        if h >= 0:
+            prv[h] = i
+        head[c] = i
+        cell_of[i] = c
     need = pair_rows(yhat, L, delta_b, R, nl.nbr, nn)
     n_over = 0
     if need > nl.nbr.shape[1]:
