@@ -5,9 +5,11 @@ Pair list: every pair (i < j) with sheared minimum-image distance below ``cutoff
 cell list (cells of side ``w >= cutoff``, at least 3 per side) with a half stencil (14 cells).
 For the neighbour row across the x2 boundary the x1 cells are taken around the particle's x1
 shifted by ``-delta`` (the images of that row are displaced by the Lees-Edwards offset). The
-cell list is sorted by cell with ghost cells at both ends of every x3 column, so that each
-particle tests five contiguous runs of candidates, each at one fixed image shift (see
-:func:`_scan_pairs`).
+particles are scanned in cell order (x1 slowest, the order of :func:`.nlist.sort_order`): in
+place when they are already in that order (the engine sorts them at every global rebuild), else
+from a sorted copy; each particle tests five runs of candidates (split in two at the ends of an
+x3 column), each at one fixed image shift (see :func:`_scan_rows`). The pairs go straight into
+the neighbour rows (:func:`pair_rows`), in the order found.
 
 :func:`sigma_min` is the smallest singular value of the affine shear map, the constant of the
 neighbour-list criterion (:mod:`.nlist`).
