@@ -2,7 +2,13 @@
 import numpy as np
 import pytest
 
-from sheardiff.sim.cells import brute_force_pairs, build_pair_list, n_cells, pair_rows, sigma_min
+from sheardiff.sim.cells import (
+    brute_force_pairs,
+    build_pair_list,
+    n_cells,
+    pair_rows,
+    sigma_min,
+)
 from sheardiff.sim.nlist import sort_order
 from sheardiff.sim.seed import random_sequential_addition
 
