@@ -291,23 +291,53 @@ def _cell_remove(head, nxt, prv, cell_of, i):
         prv[b] = a
 
 
-@njit(**JIT_FLAGS)
+@njit(inline="always", **JIT_FLAGS)
+def _gap2(d, lo, hi):
+    """Squared distance from a point to the neighbouring cell on side ``d`` (-1, 0, +1) of its own,
+    ``lo``/``hi`` its distances to the own cell's lower/upper faces. [a^2]"""
+    if d < 0:
+        return lo * lo
+    if d > 0:
+        return hi * hi
+    return 0.0
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _face_gaps(y, c, w, tol):
+    """Distances of ``y`` to the lower and upper faces of its cell ``c`` (side ``w``), shortened by
+    ``tol`` against roundoff and clamped at 0. [a]"""
+    lo = y - c * w - tol
+    hi = (c + 1) * w - y - tol
+    return (lo if lo > 0.0 else 0.0), (hi if hi > 0.0 else 0.0)
+
+
+@njit(inline="always", **JIT_FLAGS)
 def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
     """Particles ``j != i`` with ``|Yhat_i - Yhat_j| < R`` (frozen-frame minimum image, offset
     ``delta_b``), written to ``cand``; returns their number (``cand`` must hold N entries). [-]
 
     27-cell stencil over the cells ``head``/``nxt``; across the x2 boundary the x1 cells are
-    centred on ``Yhat_i1 -+ delta_b``.
+    centred on ``Yhat_i1 -+ delta_b``. A cell of the stencil farther than ``R`` from ``Yhat_i``
+    (the sum of its squared face gaps, each shortened by ``1e-9 L`` against roundoff) holds no
+    neighbour and is skipped (cells of side ``>= R``: about a third of them at ``R ~ L/nc``);
+    the others are visited in the same order, so ``cand`` is the same list in the same order.
+    Inlined: its callers are the hot path of a shell event.
     """
     w = L / nc
+    tol = 1e-9 * L
     y1 = yhat[i, 0]
     y2 = yhat[i, 1]
     y3 = yhat[i, 2]
     cy = _bin(y2, w, nc)
     cz = _bin(y3, w, nc)
+    y_lo, y_hi = _face_gaps(y2, cy, w, tol)
+    z_lo, z_hi = _face_gaps(y3, cz, w, tol)
     R2 = R * R
     m = 0
     for dy in range(-1, 2):
+        gy = _gap2(dy, y_lo, y_hi)
+        if gy >= R2:
+            continue
         ry = cy + dy
         u = y1
         if ry >= nc:
@@ -318,25 +348,31 @@ def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
             u = y1 + delta_b
         u -= math.floor(u / L) * L
         cx = _bin(u, w, nc)
+        x_lo, x_hi = _face_gaps(u, cx, w, tol)
         for dx in range(-1, 2):
+            gxy = gy + _gap2(dx, x_lo, x_hi)
+            if gxy >= R2:
+                continue
             rx = cx + dx
             if rx >= nc:
                 rx -= nc
             elif rx < 0:
                 rx += nc
+            row = (rx * nc + ry) * nc
             for dz in range(-1, 2):
+                if gxy + _gap2(dz, z_lo, z_hi) >= R2:
+                    continue
                 rz = cz + dz
                 if rz >= nc:
                     rz -= nc
                 elif rz < 0:
                     rz += nc
-                j = head[(rx * nc + ry) * nc + rz]
+                j = head[row + rz]
                 while j >= 0:
-                    if j != i:
-                        r1, r2, r3, k2 = min_image(y1 - yhat[j, 0], y2 - yhat[j, 1], y3 - yhat[j, 2], delta_b, L)
-                        if r1 * r1 + r2 * r2 + r3 * r3 < R2:
-                            cand[m] = j
-                            m += 1
+                    # branchless: j is written in the next slot, which is kept only for a neighbour
+                    r1, r2, r3, k2 = min_image(y1 - yhat[j, 0], y2 - yhat[j, 1], y3 - yhat[j, 2], delta_b, L)
+                    cand[m] = j
+                    m += (r1 * r1 + r2 * r2 + r3 * r3 < R2) & (j != i)
                     j = nxt[j]
     return m
 
