@@ -432,12 +432,15 @@ def grow(nl, need):
                          nl.delta_b, nl.valid, nl.n_relist)
 
 
-@njit(**JIT_FLAGS)
+@njit(inline="always", **JIT_FLAGS)
 def relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta_b, x, disp, i, s, L, R, nc,
                 cand):
     """:func:`relist` on the record's arrays; returns the number ``m`` of new neighbours, or
     ``-(m + 1)`` when they do not fit the capacity: then ``i`` is detached and re-referenced, its
-    neighbours are in ``cand[:m]``, and the caller grows the list and :func:`attach`-es them."""
+    neighbours are in ``cand[:m]``, and the caller grows the list and :func:`attach`-es them.
+
+    Inlined (with its helpers) into the drift: a call of a compiled function taking eleven arrays
+    costs their reference counts at every shell event."""
     detach(nbr, nn, i)
     y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, delta_b, L)
     yhat[i, 0] = y1
