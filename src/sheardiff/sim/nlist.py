@@ -30,8 +30,8 @@ Shell events. The engine keeps ``|e_i| <= delta_shell`` exactly: ``|e_i(t)| = de
 quadratic in ``t`` (:func:`shell_time`) whose root is an event of the in-step calendar; at that
 instant ``i`` is re-listed (:func:`relist`): a new ``Yhat_i`` (``e_i = 0``), ``i`` removed from
 its old neighbours' lists, its new neighbours found from a cell list over the ``Yhat`` (cells of
-side ``>= R`` in the frozen box, 27-cell stencil, the row across the x2 boundary shifted by
-``delta_b``) and entered in both lists. The strain horizon is kept by a global rebuild
+side ``>= R`` in the frozen box, 27-cell stencil less the cells farther than ``R``, the row
+across the x2 boundary shifted by ``delta_b``) and entered in both lists. The strain horizon is kept by a global rebuild
 (:func:`rebuild`: new ``t_b``, every particle listed afresh, optional spatial sort) before the
 strain since ``t_b`` would pass ``s_max`` (the engine cuts a drift there if needed).
 
