@@ -248,3 +248,56 @@ def test_collisions_do_not_depend_on_the_shell_width():
     k = n // 2  # the first half: roundoff has not grown yet
     np.testing.assert_array_equal(np.sort(a["pairs"][:k], axis=1), np.sort(b["pairs"][:k], axis=1))
     np.testing.assert_allclose(a["t"][:k], b["t"][:k], rtol=0, atol=1e-9)
+
+
+def _stencil_scan(nl, i, L, R, nc):
+    """The 27-cell scan without skipping cells (Python): the candidates of ``i`` in visiting order."""
+    w = L / nc
+    delta_b = float(nl.delta_b[0])
+    y1, y2, y3 = nl.yhat[i]
+
+    def b(v):
+        return min(max(int(math.floor(v / w)), 0), nc - 1)
+
+    out = []
+    cy, cz = b(y2), b(y3)
+    for dy in (-1, 0, 1):
+        ry, u = cy + dy, y1
+        if ry >= nc:
+            ry, u = ry - nc, y1 - delta_b
+        elif ry < 0:
+            ry, u = ry + nc, y1 + delta_b
+        u -= math.floor(u / L) * L
+        cx = b(u)
+        for dx in (-1, 0, 1):
+            for dz in (-1, 0, 1):
+                j = nl.head[(((cx + dx) % nc) * nc + ry) * nc + (cz + dz) % nc]
+                while j >= 0:
+                    if j != i:
+                        r, _ = min_image_array((nl.yhat[i] - nl.yhat[j])[None], delta_b, L)
+                        if (r**2).sum() < R * R:
+                            out.append(int(j))
+                    j = nl.nxt[j]
+    return out
+
+
+@pytest.mark.parametrize("L, phi, seed", [(12.0, 0.2, 0), (10.0, 0.3, 1), (16.0, 0.05, 2), (13.0, 0.1, 3)])
+def test_neighbours_of_skips_only_empty_cells_and_keeps_the_scan_order(L, phi, seed):
+    """neighbours_of (which skips the stencil cells farther than R) lists the candidates of the
+    full 27-cell scan, in its order, with points on and near the cell faces."""
+    rng = np.random.default_rng(seed)
+    geom = nlist.shell_geometry(L, phi, 1.0)
+    nc, R = geom.n_cells, geom.radius
+    w = L / nc
+    x = rng.random((400, 3)) * L
+    # points on, just below and just above cell faces, and at the box faces
+    x[:60] = np.round(x[:60] / w) * w
+    x[60:90] = np.nextafter(np.round(x[60:90] / w) * w, -np.inf)
+    x[90:120] = np.nextafter(np.round(x[90:120] / w) * w, np.inf)
+    x = np.where(x >= L, np.nextafter(L, 0.0), np.maximum(x, 0.0))
+    nl = nlist.empty_list(len(x), nc, 400)
+    nl, _ = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, rng.random() * L, L, R, nc)
+    cand = np.empty(len(x), dtype=np.int64)
+    for i in range(len(x)):
+        m = nlist.neighbours_of(nl.yhat, nl.head, nl.nxt, float(nl.delta_b[0]), i, L, R, nc, cand)
+        assert cand[:m].tolist() == _stencil_scan(nl, i, L, R, nc)
