@@ -11,33 +11,16 @@ Enskog's (Carnahan-Starling g0), each as mean over seeds.
 from __future__ import annotations
 
 import argparse
-import math
 
 import numpy as np
 
-from sheardiff.params import SimParams
-from sheardiff.sim import engine
+from sheardiff.free_cooling import cooling_record, haff_rate
 from sheardiff.theory import cooling
 
 
 def run(phi, e, N, seed, T_ratio=10.0):
-    L = (N * 4.0 * math.pi / 3.0 / phi) ** (1.0 / 3.0)
-    p = SimParams(phi=phi, tau_p=math.inf, shear_rate=0.0, T0=1.0, e=e, L=L, seed=seed, tc_time=0.0)
-    s = engine.init(p)
-    tau_c0 = 1.0 / cooling.enskog_collision_frequency(p.phi_realised, 1.0)
-    t, T, n = [], [], []
-    while True:
-        C = s.v - s.v.mean(axis=0)
-        t.append(s.time)
-        T.append(float((C**2).sum()) / (3 * len(C)))
-        n.append(2.0 * s.n_collisions / p.N)
-        if T[-1] < T[0] / T_ratio:
-            break
-        s = engine.advance(s, p, max(1, int(0.5 * tau_c0 * math.sqrt(T[0] / T[-1]) / s.dt)), copy=False)
-    t, T, n = map(np.asarray, (t, T, n))
-    zeta0 = cooling.cooling_rate(p.phi_realised, T[0], e)
-    y = np.sqrt(T[0] / T) - 1.0
-    haff = 2.0 * np.sum(y * t) / np.sum(t * t) / zeta0
+    p, t, T, n = cooling_record(phi, e, N=N, T_ratio=T_ratio, seed=seed)
+    haff = haff_rate(t, T) / cooling.cooling_rate(p.phi_realised, T[0], e)
     per_coll = -np.polyfit(n, np.log(T), 1)[0] / cooling.cooling_per_collision(e)
     freq = np.mean(np.diff(n) / np.diff(t) / cooling.enskog_collision_frequency(p.phi_realised, np.sqrt(T[1:] * T[:-1])))
     return haff, per_coll, freq

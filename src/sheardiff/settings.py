@@ -18,6 +18,10 @@ Time-step rules (:func:`time_step`):
   kinetic theory where it ignites, the shear-encounter estimate ``pi/(16 phi gamma)`` otherwise),
   and, for dilute agitated suspensions, ``dt << a/sqrt(T)``: a particle moves at most
   ``MAX_MOVE_PER_STEP`` per step.
+
+Shell width (:func:`shell_width`), chosen the same way from the a-priori state: the engine's
+neighbour-list shells are thin where the suspension is quenched and follow the mean free path
+where it is dense and hot (a numerical choice; the collisions do not depend on it).
 """
 from __future__ import annotations
 
@@ -153,8 +157,8 @@ def a_priori_tau_c(St: float, phi: float, e: float = 1.0, shear_rate: float = 1.
 
 
 def shell_width(*, St: float, phi: float, e: float, shear_rate: float, T0: float) -> float:
-    """Width ``delta_shell`` of the engine's neighbour-list shells by the rule of the module
-    docstring (a numerical choice: any width gives the same collisions). [a]
+    """Width ``delta_shell`` of the engine's neighbour-list shells by the rule of
+    :data:`SHELL_EXCURSION_FACTOR` (a numerical choice: any width gives the same collisions). [a]
 
     St : Stokes number (inf without drag). [-] phi : volume fraction. [-] e : restitution. [-]
     shear_rate : gamma. [1/time] T0 : initial granular temperature. [(gamma a)^2]

@@ -8,48 +8,24 @@ while the thermal speed does, so their share of the kinetic energy grows like ``
 (about 1 % here); density clusters grow even later. Collisions per particle ``s`` and
 ``T0/T`` are related by ``ln(T0/T) = s (1 - e^2)(1 + 3 a2/16)/3``.
 """
-import math
 
 import numpy as np
 import pytest
 
-from sheardiff.params import SimParams
-from sheardiff.sim import engine
+from sheardiff.free_cooling import cooling_record, haff_rate
 from sheardiff.theory import cooling
-
-
-def cooling_run(phi, e, N=2000, T_ratio=10.0, seed=0, tc_time=0.0):
-    """(t, T, s): time, granular temperature and collisions per particle of a cooling gas."""
-    L = (N * 4.0 * math.pi / 3.0 / phi) ** (1.0 / 3.0)
-    p = SimParams(phi=phi, tau_p=math.inf, shear_rate=0.0, T0=1.0, e=e, L=L, seed=seed, tc_time=tc_time)
-    s = engine.init(p)
-    t, T, n = [], [], []
-    tau_c0 = 1.0 / cooling.enskog_collision_frequency(p.phi_realised, 1.0)
-    while True:
-        C = s.v - s.v.mean(axis=0)
-        t.append(s.time)
-        T.append(float((C**2).sum()) / (3 * len(C)))
-        n.append(2.0 * s.n_collisions / p.N)
-        if T[-1] < T[0] / T_ratio:
-            break
-        steps = max(1, int(0.5 * tau_c0 * math.sqrt(T[0] / T[-1]) / s.dt))  # about half a collision time
-        s = engine.advance(s, p, steps, copy=False)
-    assert s.max_overlap < 1e-9
-    return p, np.array(t), np.array(T), np.array(n)
 
 
 def haff_fit(p, t, T, e):
     """(fitted zeta0 / Enskog zeta0, largest |T/T_Haff - 1| with the Enskog rate)."""
     zeta0 = cooling.cooling_rate(p.phi_realised, T[0], e)
-    y = np.sqrt(T[0] / T) - 1.0  # Haff: sqrt(T0/T) - 1 = zeta0 t / 2; slope through the origin
-    zeta_fit = 2.0 * float(np.sum(y * t) / np.sum(t * t))
-    return zeta_fit / zeta0, float(np.max(np.abs(T / cooling.haff_temperature(t, T[0], zeta0) - 1.0)))
+    return haff_rate(t, T) / zeta0, float(np.max(np.abs(T / cooling.haff_temperature(t, T[0], zeta0) - 1.0)))
 
 
 @pytest.mark.parametrize("phi", [0.1, 0.25])
 def test_cooling_follows_haff_law_with_the_enskog_rate(phi):
     """e = 0.9: Enskog with its Sonine correction within 4 % (MD finds Enskog accurate here)."""
-    p, t, T, _ = cooling_run(phi, 0.9, N=4000)
+    p, t, T, _ = cooling_record(phi, 0.9, N=4000)
     ratio, worst = haff_fit(p, t, T, 0.9)
     assert ratio == pytest.approx(1.0, abs=0.04)
     assert worst < 0.05
@@ -57,7 +33,7 @@ def test_cooling_follows_haff_law_with_the_enskog_rate(phi):
 
 def test_cooling_per_collision_is_one_minus_e2_over_three():
     """d ln T / ds = -(1 - e^2)(1 + 3 a2/16)/3, independent of density and of g0 (e = 0.9)."""
-    _, _, T, s = cooling_run(0.2, 0.9, N=4000, seed=1)
+    _, _, T, s = cooling_record(0.2, 0.9, N=4000, seed=1)
     slope = -np.polyfit(s, np.log(T), 1)[0]
     assert slope == pytest.approx(cooling.cooling_per_collision(0.9), rel=0.03)
 
@@ -68,7 +44,7 @@ def test_strongly_inelastic_dense_gas_cools_slower_than_enskog():
     loss per collision; the engine cools clearly slower than Enskog, while at e = 0.9 it agrees
     (the test above). The direction is what MD finds (Kawahara & Nakanishi, cond-mat/0309130);
     the band 0.7-0.9 is a regression bound around this engine's own -20 %, not a published value."""
-    p, t, T, s = cooling_run(0.25, 0.4, N=4000)
+    p, t, T, s = cooling_record(0.25, 0.4, N=4000)
     ratio, _ = haff_fit(p, t, T, 0.4)
     assert 0.7 < ratio < 0.9
     slope = -np.polyfit(s, np.log(T), 1)[0]
