@@ -4,13 +4,27 @@ import pytest
 
 from sheardiff.sim.cells import (
     brute_force_pairs,
-    build_pair_list,
     n_cells,
     pair_rows,
     sigma_min,
 )
 from sheardiff.sim.nlist import sort_order
 from sheardiff.sim.seed import random_sequential_addition
+
+
+def build_pair_list(x, L, delta, cutoff):
+    """(pair_i, pair_j), i < j, read from the rows of :func:`pair_rows` (enlarged until they fit)."""
+    N = x.shape[0]
+    nn = np.zeros(N, dtype=np.int64)
+    nbr = np.empty((N, 16), dtype=np.int32)
+    need = pair_rows(x, L, delta, cutoff, nbr, nn)
+    if need > nbr.shape[1]:
+        nbr = np.empty((N, need), dtype=np.int32)
+        pair_rows(x, L, delta, cutoff, nbr, nn)
+    i = np.repeat(np.arange(N), nn)
+    j = np.concatenate([nbr[k, :nn[k]] for k in range(N)]).astype(np.int64)
+    keep = i < j
+    return i[keep], j[keep]
 
 
 def _in_cell_order(x, L, cutoff):

@@ -240,40 +240,6 @@ def pair_rows(x, L, delta, cutoff, nbr, nn):
     return need
 
 
-@njit(**JIT_FLAGS)
-def build_pair_list(x, L, delta, cutoff):
-    """All pairs i < j with sheared minimum-image distance ``< cutoff``; returns (pair_i, pair_j),
-    ordered by i (from :func:`pair_rows`).
-
-    x : wrapped positions (N, 3). [a]
-    L : box side. [a]
-    delta : Lees-Edwards offset at the build time. [a]
-    cutoff : pair distance, at most L/3. [a]
-    """
-    N = x.shape[0]
-    nn = np.zeros(N, dtype=np.int64)
-    nbr = np.empty((N, 16), dtype=np.int32)
-    need = pair_rows(x, L, delta, cutoff, nbr, nn)
-    if need > nbr.shape[1]:
-        nbr = np.empty((N, need), dtype=np.int32)
-        pair_rows(x, L, delta, cutoff, nbr, nn)
-    npair = 0
-    for i in range(N):
-        npair += nn[i]
-    npair //= 2
-    pi = np.empty(npair, dtype=np.int64)
-    pj = np.empty(npair, dtype=np.int64)
-    p = 0
-    for i in range(N):
-        for k in range(nn[i]):
-            j = nbr[i, k]
-            if i < j:
-                pi[p] = i
-                pj[p] = j
-                p += 1
-    return pi, pj
-
-
 def brute_force_pairs(x, L, delta, cutoff):
     """Reference O(N^2) pair list (numpy): set of (i, j), i < j, within ``cutoff``."""
     from sheardiff.sim.box import min_image_array
