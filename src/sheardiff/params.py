@@ -126,6 +126,10 @@ class SimParams:
         collisions unchanged (it trades re-listings against neighbours); in ``[0.05, 4]``;
         ``None`` = chosen by :func:`sheardiff.settings.shell_width` from the a-priori ``T`` (the
         field then holds the chosen value). [a]
+    integrator : how the drag acts between collisions: ``"split"`` (kick-drift-kick: straight
+        flights between half kicks, second order in dt) or ``"exact"`` (every particle on its exact
+        trajectory under drag in the shear flow between events, collisions at their exact times;
+        dt then only paces sampling); see :mod:`sheardiff.sim.engine`. [-]
     """
 
     phi: float
@@ -144,6 +148,7 @@ class SimParams:
     dt: float | None = None
     tc_time: float | None = None
     shell_width: float | None = None
+    integrator: str = "split"
     # derived, filled in __post_init__
     N: int = field(init=False)
 
@@ -180,12 +185,17 @@ class SimParams:
         _check(need <= 0.8 * have, f"L = {self.L:g} at phi = {self.phi:g} means N = {N:.3g} particles, about "
                f"{need / 2**30:.3g} GiB; this machine has {have / 2**30:.3g} GiB (lower L)")
         object.__setattr__(self, "N", N)
+        from sheardiff.settings import INTEGRATORS
+
+        _check(self.integrator in INTEGRATORS,
+               f"integrator must be one of {', '.join(INTEGRATORS)}; got {self.integrator!r}")
         if self.dt is None:
             from sheardiff.settings import time_step
 
             object.__setattr__(self, "dt", time_step(St=float(self.St), tau_p=float(self.tau_p), phi=self.phi,
                                                      e=self.e, shear_rate=self.shear_rate, T0=self.T0,
-                                                     rule=self.dt_rule, dt_factor=self.dt_factor))
+                                                     rule=self.dt_rule, dt_factor=self.dt_factor,
+                                                     integrator=self.integrator))
         else:
             from sheardiff.settings import DT_RULES
 

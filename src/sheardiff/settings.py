@@ -92,6 +92,12 @@ MAX_STRAIN_PER_STEP = 0.125
 SHELL_EXCURSION_FACTOR = 3.0
 SHELL_FREE_PATH = (0.35, 0.55)
 SHELL_WIDTH_BOUNDS = (0.2, 1.5)
+#: Integrators of the engine (``SimParams.integrator``): kick-drift-kick splitting, or exact flights.
+INTEGRATORS = ("split", "exact")
+#: Accuracy rule with exact flights: dt only paces the samples and the transient's record, so it
+#: is the sampling interval ``tau_p / EXACT_STEPS_PER_TAU_P`` (the run's samples_per_tau = 10),
+#: capped at the strain per step :data:`MAX_STRAIN_PER_STEP`. [-]
+EXACT_STEPS_PER_TAU_P = 10.0
 #: Paper rule, dilute agitated limit (section II, "dt << a/sqrt(T)"): largest move per step. [a]
 MAX_MOVE_PER_STEP = 0.05
 
@@ -178,7 +184,7 @@ def shell_width(*, St: float, phi: float, e: float, shear_rate: float, T0: float
 
 
 def time_step(*, St: float, tau_p: float, phi: float, e: float, shear_rate: float, T0: float,
-              rule: str = DEFAULT_DT_RULE, dt_factor: float = PAPER_DT_FACTOR) -> float:
+              rule: str = DEFAULT_DT_RULE, dt_factor: float = PAPER_DT_FACTOR, integrator: str = "split") -> float:
     """The time step of a run by the named rule (module docstring). [1/gamma]
 
     St : Stokes number (inf without drag). [-]
@@ -189,6 +195,8 @@ def time_step(*, St: float, tau_p: float, phi: float, e: float, shear_rate: floa
     T0 : initial granular temperature. [(gamma a)^2]
     rule : ``"accuracy"`` or ``"paper"``.
     dt_factor : the paper rule's divisor (section II: 50). [-]
+    integrator : ``"split"`` or ``"exact"`` (:data:`INTEGRATORS`); with exact flights the accuracy
+        rule is the sampling pace :data:`EXACT_STEPS_PER_TAU_P`. [-]
     """
     if rule not in DT_RULES:
         from sheardiff.params import ParameterError
@@ -204,7 +212,8 @@ def time_step(*, St: float, tau_p: float, phi: float, e: float, shear_rate: floa
         sqrtT_implied = math.sqrt(math.pi) / (12.0 * phi * g0 * tau_c)
         v_scale = max(math.sqrt(T0), shear_rate * 1.0, sqrtT_implied)
         return float(min(dt, MAX_MOVE_PER_STEP / v_scale))
-    dt = tau_p / DRAG_STEPS_PER_TAU_P if math.isfinite(tau_p) else NO_DRAG_STEP_TAU_C * tau_c
+    per_tau_p = EXACT_STEPS_PER_TAU_P if integrator == "exact" else DRAG_STEPS_PER_TAU_P
+    dt = tau_p / per_tau_p if math.isfinite(tau_p) else NO_DRAG_STEP_TAU_C * tau_c
     if shear_rate > 0:
         dt = min(dt, MAX_STRAIN_PER_STEP / shear_rate)
     if not math.isfinite(dt):  # no drag and no collision time (St = inf, T0 = 0 without shear)

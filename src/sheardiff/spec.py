@@ -99,7 +99,7 @@ _PARAM_FIELDS = {f.name: f for f in dataclasses.fields(SimParams) if f.init}
 _CONTROL_FIELDS = {f.name: f for f in dataclasses.fields(RunControl)}
 _INTEGER_PARAMS = ("seed",)
 _OPTIONAL_PARAMS = ("St", "tau_p", "max_time", "dt", "tc_time", "T0", "shell_width")
-_TEXT_PARAMS = ("dt_rule", "start")
+_TEXT_PARAMS = ("dt_rule", "start", "integrator")
 
 
 @dataclass(frozen=True)

@@ -109,9 +109,11 @@ def test_equilibrium_gas_to_one_percent(phi):
     assert abs(P / Pr - 1) < 0.01 + 3 * Pe / Pr
 
 
-def shear_energy_balance(St, e, phi=0.15, L=12.0, seed=4, t_warm=20.0, t_avg=40.0, dt_factor=50.0):
+def shear_energy_balance(St, e, phi=0.15, L=12.0, seed=4, t_warm=20.0, t_avg=40.0, dt_factor=50.0,
+                         integrator="split"):
     """Terms of d(KE_pec)/dt = -gamma V (n T12 + Pc12) - 3 N T / tau_p - collisional loss rate."""
-    p = SimParams(phi=phi, St=St, e=e, L=L, T0=1.0, seed=seed, dt_factor=dt_factor, dt_rule="paper")
+    p = SimParams(phi=phi, St=St, e=e, L=L, T0=1.0, seed=seed, dt_factor=dt_factor, dt_rule="paper",
+                  integrator=integrator)
     s = engine.init(p)
     s = engine.advance(s, p, int(t_warm / s.dt))
     every = 5
@@ -140,9 +142,9 @@ def shear_energy_balance(St, e, phi=0.15, L=12.0, seed=4, t_warm=20.0, t_avg=40.
     return production, drag, loss, dke, s
 
 
-@pytest.mark.parametrize("St,e", [(5.0, 1.0), (3.0, 0.7)])
-def test_energy_balance_in_shear(St, e):
-    prod, drag, loss, dke, s = shear_energy_balance(St, e)
+@pytest.mark.parametrize("St,e,integrator", [(5.0, 1.0, "split"), (3.0, 0.7, "split"), (3.0, 0.7, "exact")])
+def test_energy_balance_in_shear(St, e, integrator):
+    prod, drag, loss, dke, s = shear_energy_balance(St, e, integrator=integrator)
     assert s.max_overlap < 1e-9
     assert prod > 0 and drag > 0
     if e < 1:

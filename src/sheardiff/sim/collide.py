@@ -31,13 +31,17 @@ from numba import njit
 from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
-from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, grow, relist_into, shell_time
+from sheardiff.sim import flight as _flight
+from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, excursion, grow, relist_into, shell_time
 from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
 #: Contact distance ``2a``. [a]
 CONTACT = 2.0
 #: Largest tolerated overlap ``2a - |r|``. [a]
 OVERLAP_TOL = 1e-9
+#: Exact flights under drag: a pair event farther than this from contact is a re-check, not a
+#: collision (a contact search that ran out of advances, :func:`.flight.contact_search`). [a]
+RECHECK_GAP = 1e3 * _flight.GAP_TOL
 
 #: Partner markers in the calendar: a shell event, no event in this drift.
 SHELL_EVENT = -1
@@ -182,16 +186,32 @@ def calendar_heapify(ct, heap, pos, n):
 
 # ---------------------------------------------------------------- drift with events
 @njit(inline="always", **JIT_FLAGS)
-def _advance_to(x, v, disp, pref, q, tl, i, t, gamma):
-    """Fly particle ``i`` straight from its local time to ``t``; accumulate ``P = int C dt`` exactly.
+def _advance_to(x, v, disp, pref, q, tl, i, t, gamma, drag, tau_p, tau_inv):
+    """Fly particle ``i`` from its local time to ``t``: straight (:func:`_fly`), or with ``drag`` the
+    exact flight under drag in shear (:func:`.flight.fly`); accumulate ``P = int C dt`` exactly.
 
     ``int C1 dt = v1 dtau - gamma x2_mid dtau`` over a straight segment; ``q`` accumulates
     ``int (P2 - P2_ref) dt`` (exact trapezoid, P2 is linear) for the excursion ``e_i`` (:mod:`.nlist`).
     """
     h = t - tl[i]
     if h > 0.0:
-        _fly(x, v, disp, pref, q, i, h, gamma)
+        if drag:
+            _flight.fly(x, v, disp, pref, q, i, h, gamma, tau_p, tau_inv)
+        else:
+            _fly(x, v, disp, pref, q, i, h, gamma)
         tl[i] = t
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _shell_event_time(x, v, disp, pref, q, i, gamma, delta_shell, drag, S, tau_inv):
+    """Time from ``i``'s local time to its shell event: the exact root in straight flight
+    (:func:`.nlist.shell_time`), a never-late time within ``S`` in exact flight under drag
+    (:func:`.flight.shell_time`). [time]"""
+    if not drag:
+        return shell_time(x, v, disp, pref, q, i, gamma, delta_shell)
+    e1, e2, e3, w1, w2, w3 = excursion(x, v, disp, pref, q, i, gamma)
+    return _flight.shell_time(e1, e2, e3, w1, w2, w3, v[i, 0] - gamma * x[i, 1], v[i, 1], v[i, 2],
+                              delta_shell, S, gamma, tau_inv)
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -299,6 +319,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     gamma = cfg.gamma
     e = cfg.e
     tau_inv = cfg.tau_inv
+    drag = cfg.exact_drag and tau_inv > 0.0  # exact flights under drag (else straight lines + kicks)
+    tau_p = 1.0 / tau_inv if drag else np.inf
     tc_time = cfg.tc_time
     n_tc_elastic = acc.n_tc_elastic
     delta_shell = cfg.delta_shell
@@ -310,7 +332,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     ovmax = acc.max_overlap[0]
     shiftL = gamma * L
     for a in range(N):
-        ct[a] = shell_time(x, v, disp, pref, q, a, gamma, delta_shell)
+        ct[a] = _shell_event_time(x, v, disp, pref, q, a, gamma, delta_shell, drag, h, tau_inv)
         partner[a] = SHELL_EVENT
     for a in range(N):
         xa0 = x[a, 0]
@@ -323,7 +345,13 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
             b = nbr[a, k]
             if b > a:
                 r1, r2, r3, k2 = min_image(xa0 - x[b, 0], xa1 - x[b, 1], xa2 - x[b, 2], delta0, L)
-                t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2], h)
+                if drag:
+                    # only a contact before one of the two current bests matters (cheaper searches)
+                    win = ct[a] if ct[a] > ct[b] else ct[b]
+                    t, ov, _at = _flight.pair_contact(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1],
+                                                      va2 - v[b, 2], win if win < h else h, gamma, tau_p, tau_inv)
+                else:
+                    t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2], h)
                 if ov > ovmax:
                     ovmax = ov
                 if t < ct[a]:
@@ -377,7 +405,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 b = partner[a]
                 u0 = a
                 if b == SHELL_EVENT:
-                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
+                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma, drag, tau_p, tau_inv)
                     count[a] += 1
                     n_shell[0] += 1
                     n_events += 1
@@ -391,8 +419,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         grown_m = -m - 1
                         break
                 elif pcount[a] == count[b]:  # (else the partner changed since the prediction: re-predict a)
-                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma)
-                    _advance_to(x, v, disp, pref, q, tl, b, t, gamma)
+                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma, drag, tau_p, tau_inv)
+                    _advance_to(x, v, disp, pref, q, tl, b, t, gamma, drag, tau_p, tau_inv)
                     r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
                                                delta0 + shiftL * t, L)
                     dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
@@ -408,7 +436,13 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     vb2 = v[b, 2]
                     # the pair approaches along its straight-line (drift) velocities: it must collide
                     gk_drift = (va0 - vb0 - shift) * k0 + (va1 - vb1) * k1 + (va2 - vb2) * kz
-                    if gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
+                    if drag and dist > CONTACT + RECHECK_GAP:
+                        # a contact search that ran out of advances (a graze): a re-predicts from here
+                        n_events += 1
+                        if n_events > 2 * max_events:
+                            flag |= FLAG_RUNAWAY
+                            break
+                    elif gk_drift >= 0.0:  # (roundoff at a grazing contact) no impulse; a looks past b
                         skip = b
                     else:
                         # the TC model: elastic if either partner collided less than tc_time ago
@@ -421,7 +455,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         last_collision[a] = t_now
                         last_collision[b] = t_now
                         corrected = False
-                        if tau_inv > 0.0:
+                        if tau_inv > 0.0 and not drag:
                             # drag correction around the impulse (see docstring)
                             pre = math.exp(-(t - t_mid) * tau_inv)
                             post = 1.0 / pre
@@ -500,7 +534,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 vi0 = v[i, 0]
                 vi1 = v[i, 1]
                 vi2 = v[i, 2]
-                best = ti + shell_time(x, v, disp, pref, q, i, gamma, delta_shell)
+                best = ti + _shell_event_time(x, v, disp, pref, q, i, gamma, delta_shell, drag, h - ti, tau_inv)
                 who = SHELL_EVENT
                 for k in range(nn[i]):
                     c = nbr[i, k]
@@ -510,11 +544,28 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     t0 = ti if ti > tc else tc
                     ha = t0 - ti
                     hb = t0 - tc
-                    r1, r2, r3, k2 = min_image((xi0 + vi0 * ha) - (x[c, 0] + v[c, 0] * hb),
-                                               (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
-                                               (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
-                                               delta0 + shiftL * t0, L)
-                    tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2], h - t0)
+                    if drag:
+                        # both on their exact flights to the common time t0
+                        ya0, ya1, ya2, wa0, wa1, wa2 = xi0, xi1, xi2, vi0, vi1, vi2
+                        if ha > 0.0:
+                            ya0, ya1, ya2, wa0, wa1, wa2 = _flight.flown(xi0, xi1, xi2, vi0, vi1, vi2, ha, gamma,
+                                                                         tau_p, tau_inv)
+                        yb0, yb1, yb2, wb0, wb1, wb2 = x[c, 0], x[c, 1], x[c, 2], v[c, 0], v[c, 1], v[c, 2]
+                        if hb > 0.0:
+                            yb0, yb1, yb2, wb0, wb1, wb2 = _flight.flown(yb0, yb1, yb2, wb0, wb1, wb2, hb, gamma,
+                                                                         tau_p, tau_inv)
+                        r1, r2, r3, k2 = min_image(ya0 - yb0, ya1 - yb1, ya2 - yb2, delta0 + shiftL * t0, L)
+                        # only a contact before the current best matters (cheaper searches)
+                        win = (best if best < h else h) - t0
+                        tp, ov, _at = _flight.pair_contact(r1, r2, r3, wa0 - wb0 - k2 * shiftL, wa1 - wb1, wa2 - wb2,
+                                                           win if win > 0.0 else 0.0, gamma, tau_p, tau_inv)
+                    else:
+                        r1, r2, r3, k2 = min_image((xi0 + vi0 * ha) - (x[c, 0] + v[c, 0] * hb),
+                                                   (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
+                                                   (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
+                                                   delta0 + shiftL * t0, L)
+                        tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2],
+                                            h - t0)
                     if ov > ovmax:
                         ovmax = ov
                     if t0 + tp < best:
@@ -559,7 +610,10 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
             need = capacity_needed(nn, grown, cand, grown_m)
         resume = grown
     for i in range(N):
-        _fly(x, v, disp, pref, q, i, h - tl[i], gamma)
+        if drag:
+            _flight.fly(x, v, disp, pref, q, i, h - tl[i], gamma, tau_p, tau_inv)
+        else:
+            _fly(x, v, disp, pref, q, i, h - tl[i], gamma)
     tl[:] = 0.0
     acc.max_overlap[0] = ovmax
     if ovmax > OVERLAP_TOL:

@@ -200,13 +200,14 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
     gamma = float(params.shear_rate)
     geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma, params.shell_width)
     tau_p = float(params.tau_p)
+    exact = params.integrator == "exact" and not math.isinf(tau_p)
     return KernelConfig(L=float(params.L), gamma=gamma, e=float(params.e),
                         tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
-                        decay_half=kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
+                        decay_half=1.0 if exact else kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
                         radius=geom.radius, delta_shell=geom.delta_shell, s_max=geom.s_max,
                         n_cells=geom.n_cells, max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
                         sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0,
-                        tc_time=float(params.tc_time))
+                        tc_time=float(params.tc_time), exact_drag=exact)
 
 
 def advance(state: State, params: SimParams, n_steps: int, event_log: dict | None = None, *,

@@ -61,6 +61,8 @@ class KernelConfig(NamedTuple):
         many shell events per particle (0 = never). [-]
     tc_time : TC model's contact duration: a collision of a pair one of whose particles collided
         less than ``tc_time`` before is elastic (0 = off; :func:`.collide.tc_restitution`). [time]
+    exact_drag : the particles fly on the exact solutions under drag in shear between events
+        (:mod:`.flight`; no kicks, ``decay_half = 1``) instead of straight lines between half kicks. [-]
     """
 
     L: float
@@ -77,6 +79,7 @@ class KernelConfig(NamedTuple):
     sort: bool
     resort_relists: float
     tc_time: float
+    exact_drag: bool
 
 
 class Accumulators(NamedTuple):

@@ -1,0 +1,256 @@
+"""Exact flights under Stokes drag in the linear shear, and the event times they imply.
+
+Law of motion between collisions (paper section II): ``dv/dt = (u(x) - v)/tau_p``, ``u = gamma x2
+e1``. With the peculiar velocity ``C = v - gamma x2 e1`` at ``t = 0``, ``E = exp(-t/tau_p)`` and
+
+    phi(t) = t - tau_p (1 - E)                        ( <= t^2 / (2 tau_p) ),
+    psi(t) = tau_p [t (1 + E) - 2 tau_p (1 - E)]      ( <= t^3 / (6 tau_p) ),
+
+the exact solution (:func:`.drag.propagate_exact`) is the straight line plus a bounded bend:
+
+    x(t) = x + v t - phi(t) C + gamma C2 psi(t) e1,
+    v(t) = ((C1 - gamma C2 t) E + gamma x2(t), C2 E, C3 E).
+
+The equations are linear and ``u`` is linear in ``x``, so the separation ``r`` of two particles
+and their relative velocity ``g`` (Lees-Edwards shift included) obey the same law with ``c = g -
+gamma r2 e1``; the bend of a pair or of a particle's neighbour-list excursion is bounded by
+
+    |x(t) - (x + v t)| <= alpha t^2 + beta t^3,   alpha = |C| / (2 tau_p),  beta = gamma |C2| / (6 tau_p),
+
+(both bounds on ``phi`` and ``psi`` hold for every ``t >= 0``: docs/theory.md, "Exact flights").
+
+Contact (:func:`pair_contact`). The first ``t`` in ``[0, H]`` with ``|r(t)| = 2a`` is found by safe
+advancement: from the current exact state, a window ``W`` with bend bound ``B = alpha W^2 + beta
+W^3`` is chosen and the straight line is tested against the inflated sphere ``2a + B``; its first
+contact (or ``W`` when there is none) can never pass the true first contact, and the exact flight
+moves the pair there. The bend of a window that ends at the straight-line contact is second order in
+the gap, so the gap converges quadratically; the pair is declared at contact when the gap is below
+:data:`GAP_TOL` and it approaches (the rest of the gap is then closed on the straight line, whose
+bend there is below roundoff). Sequences that do not converge in :data:`MAX_ADVANCES` (grazing
+pairs) return the time reached, a lower bound, flagged as not at contact.
+
+Shell event (:func:`shell_time`): the first time the straight excursion reaches ``delta - B`` is
+never later than the true ``|e(t)| = delta``; an early re-listing is harmless (the list only needs
+``|e| <= delta``), so no refinement is needed.
+
+With ``tau_inv = 0`` (no drag) every function here is the straight line of :mod:`.collide`.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from sheardiff._jit import JIT_FLAGS
+
+#: Contact distance ``2a``. [a]
+CONTACT = 2.0
+#: A pair within this gap of contact and approaching is at contact. [a]
+GAP_TOL = 1e-10
+#: Safe advances allowed to one contact search. [-]
+MAX_ADVANCES = 64
+#: Below ``u = t / tau_p`` of this size ``phi`` and ``psi`` come from their series (no cancellation). [-]
+SERIES_U = 0.125
+
+
+@njit(inline="always", **JIT_FLAGS)
+def drag_factors(h, tau_p, tau_inv):
+    """``(s, E, phi, psi)`` of a flight of ``h >= 0`` (module docstring): ``s = tau_p (1 - E) = h -
+    phi``, free of cancellation at small ``h / tau_p`` (series below :data:`SERIES_U`). [time, -, time, time^2]
+    """
+    if tau_inv == 0.0:
+        return h, 1.0, 0.0, 0.0
+    u = h * tau_inv
+    if u < SERIES_U:
+        # phi/tau_p = sum_{n>=2} (-u)^n / n!,  psi/tau_p^2 = sum_{n>=3} (-1)^(n-1) (n-2) u^n / n!
+        # Horner forms of the series to u^12 (truncation below 1e-14 relative at u = SERIES_U)
+        p = u * u * (0.5 + u * (-1.0 / 6.0 + u * (1.0 / 24.0 + u * (-1.0 / 120.0 + u * (1.0 / 720.0 + u * (
+            -1.0 / 5040.0 + u * (1.0 / 40320.0 + u * (-1.0 / 362880.0 + u * (1.0 / 3628800.0 + u * (
+                -1.0 / 39916800.0 + u * (1.0 / 479001600.0)))))))))))
+        w = u * u * u * (1.0 / 6.0 + u * (-2.0 / 24.0 + u * (3.0 / 120.0 + u * (-4.0 / 720.0 + u * (
+            5.0 / 5040.0 + u * (-6.0 / 40320.0 + u * (7.0 / 362880.0 + u * (-8.0 / 3628800.0 + u * (
+                9.0 / 39916800.0 + u * (-10.0 / 479001600.0))))))))))
+        phi = tau_p * p
+        psi = tau_p * tau_p * w
+        s = h - phi
+        E = 1.0 - s * tau_inv
+        return s, E, phi, psi
+    one_m_E = -math.expm1(-u)
+    E = 1.0 - one_m_E
+    s = tau_p * one_m_E
+    phi = h - s
+    psi = tau_p * (h * (1.0 + E) - 2.0 * s)
+    return s, E, phi, psi
+
+
+@njit(inline="always", **JIT_FLAGS)
+def flown(x1, x2, x3, v1, v2, v3, h, gamma, tau_p, tau_inv):
+    """Position and velocity after an exact flight of ``h >= 0`` from ``(x, v)`` (module docstring). [a, a/time]
+
+    Also the relative motion of a pair (``x = r``, ``v = g``).
+    """
+    s, E, phi, psi = drag_factors(h, tau_p, tau_inv)
+    C1 = v1 - gamma * x2
+    y2 = x2 + v2 * s
+    return (x1 + v1 * h - phi * C1 + gamma * v2 * psi, y2, x3 + v3 * s,
+            (C1 - gamma * v2 * h) * E + gamma * y2, v2 * E, v3 * E)
+
+
+@njit(inline="always", **JIT_FLAGS)
+def fly(x, v, disp, pref, q, i, h, gamma, tau_p, tau_inv):
+    """Exact flight of particle ``i`` by ``h >= 0``, in place: ``x``, ``v``, the peculiar displacement
+    ``P = int C dt`` (``disp``) and the excursion integral ``q += int (P2 - pref2) dt`` (:mod:`.nlist`).
+
+    ``int C2 dt = C2 s``; ``int C1 dt = C1 s - gamma C2 tau_p (s - h E)``; ``int (P2 - pref2) dt =
+    (P2 - pref2) h + C2 tau_p phi`` (``s = tau_p (1 - E)``).
+    """
+    s, E, phi, psi = drag_factors(h, tau_p, tau_inv)
+    C1 = v[i, 0] - gamma * x[i, 1]
+    C2 = v[i, 1]
+    C3 = v[i, 2]
+    q[i] += (disp[i, 1] - pref[i, 1]) * h + C2 * tau_p * phi
+    disp[i, 0] += C1 * s - gamma * C2 * tau_p * (s - h * E)
+    disp[i, 1] += C2 * s
+    disp[i, 2] += C3 * s
+    x[i, 0] += v[i, 0] * h - phi * C1 + gamma * C2 * psi
+    x[i, 1] += C2 * s
+    x[i, 2] += C3 * s
+    v[i, 0] = (C1 - gamma * C2 * h) * E + gamma * x[i, 1]
+    v[i, 1] = C2 * E
+    v[i, 2] = C3 * E
+
+
+@njit(inline="always", **JIT_FLAGS)
+def bend_coefficients(c1, c2, c3, gamma, tau_inv):
+    """``(alpha, beta)`` of the bend bound ``alpha t^2 + beta t^3`` for the peculiar velocity ``c``
+    (``|c|`` bounded by its 1-norm, no square root). [a/time^2, a/time^3]"""
+    a2 = abs(c2)
+    alpha = 0.5 * tau_inv * (abs(c1) + a2 + abs(c3))
+    beta = (gamma * tau_inv / 6.0) * a2
+    return alpha, beta
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _line_time(c, b, gg):
+    """First ``t >= 0`` with ``|r + g t|^2 = R^2`` from outside (``c = r^2 - R^2 > 0``, ``b = r.g``,
+    ``gg = g^2``); ``inf`` if the line does not reach the sphere. [time]"""
+    if b >= 0.0:
+        return np.inf
+    disc = b * b - gg * c
+    if disc <= 0.0:
+        return np.inf
+    return c / (-b + math.sqrt(disc))
+
+
+@njit(**JIT_FLAGS)
+def contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
+    """First contact ``|r(t)| = 2a`` of a pair in exact flight within ``[0, H]`` by safe advancement
+    (module docstring). Returns ``(t, at_contact)``: ``(inf, False)`` if none; ``at_contact = False``
+    with a finite ``t`` when :data:`MAX_ADVANCES` ran out (``t`` is then a lower bound). [time, -]
+    """
+    t = 0.0
+    for _ in range(MAX_ADVANCES):
+        rr = r1 * r1 + r2 * r2 + r3 * r3
+        b = r1 * g1 + r2 * g2 + r3 * g3
+        d = math.sqrt(rr) - CONTACT
+        gg = g1 * g1 + g2 * g2 + g3 * g3
+        alpha, beta = bend_coefficients(g1 - gamma * r2, g2, g3, gamma, tau_inv)
+        if d <= GAP_TOL and b < 0.0:
+            # at contact: the last bit on the straight line when its bend is below roundoff
+            line = _line_time(rr - CONTACT * CONTACT, b, gg) if d > 0.0 else 0.0
+            if line < H - t and line * line * (alpha + beta * line) < 1e-6 * GAP_TOL:
+                t += line
+            return t, True
+        S = H - t
+        if S <= 0.0:
+            return np.inf, False
+        if d <= GAP_TOL:
+            # at contact and receding (or tangent): a window in which the separation grows faster
+            # than the bend, |r + g t| - 2a >= 2 b t / (4 + d + |g| W) >= alpha t^2 + beta t^3
+            if b <= 0.0:
+                return np.inf, False  # tangent: no contact on any scale resolvable here
+            W = S
+            for _k in range(60):
+                if 2.0 * b / (4.0 + d + math.sqrt(gg) * W) >= alpha * W + beta * W * W:
+                    break
+                W *= 0.5
+            step = W
+        else:
+            W = S
+            line = _line_time(rr - CONTACT * CONTACT, b, gg)
+            if line < W:
+                W = line
+            bend = W * W * (alpha + beta * W)
+            if bend > 0.5 * d:  # window too long for the gap: the one whose bend is at most d/2
+                W1 = math.sqrt(0.5 * d / alpha) if alpha > 0.0 else np.inf
+                W2 = (0.5 * d / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
+                W = 0.7 * min(W1, W2)
+                bend = W * W * (alpha + beta * W)
+            R = CONTACT + bend
+            s = _line_time(rr - R * R, b, gg)
+            if s < W:
+                step = s
+            elif W >= S:
+                return np.inf, False
+            else:
+                step = W
+        r1, r2, r3, g1, g2, g3 = flown(r1, r2, r3, g1, g2, g3, step, gamma, tau_p, tau_inv)
+        t += step
+    return t, False
+
+
+@njit(inline="always", **JIT_FLAGS)
+def pair_contact(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
+    """``(t, overlap, at_contact)`` of a pair in exact flight: its first contact within ``H`` (``inf``
+    if none; see :func:`contact_search`) and its overlap ``2a - |r|`` now (0 when apart). [time, a, -]
+
+    Cheap necessary test first: a contact within ``H`` needs the straight line to reach the sphere
+    inflated by the bend bound of the whole window.
+    """
+    rr = r1 * r1 + r2 * r2 + r3 * r3
+    ov = 0.0
+    if rr < CONTACT * CONTACT:
+        ov = CONTACT - math.sqrt(rr)
+    alpha, beta = bend_coefficients(g1 - gamma * r2, g2, g3, gamma, tau_inv)
+    R = CONTACT + H * H * (alpha + beta * H)
+    c = rr - R * R
+    b = r1 * g1 + r2 * g2 + r3 * g3
+    if c > 0.0 and (b >= 0.0 or c + 2.0 * b * H > 0.0):
+        return np.inf, ov, False
+    t, at = contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv)
+    return t, ov, at
+
+
+@njit(inline="always", **JIT_FLAGS)
+def shell_time(e1, e2, e3, w1, w2, w3, C1, C2, C3, delta_shell, S, gamma, tau_inv):
+    """A time ``<= min(S, first |e(t)| = delta_shell)`` for an excursion ``e`` with straight rate ``w``
+    and peculiar velocity ``C`` in exact flight, ``inf`` if the shell is not reached within ``S``. [time]
+
+    The straight excursion against the shell shrunk by the bend bound of the window (module
+    docstring); a window whose bend would exceed half the shell is shortened and its end returned
+    when the shrunk shell is not reached in it.
+    """
+    alpha, beta = bend_coefficients(C1, C2, C3, gamma, tau_inv)
+    W = S
+    bend = W * W * (alpha + beta * W)
+    if bend > 0.5 * delta_shell:
+        W1 = math.sqrt(0.5 * delta_shell / alpha) if alpha > 0.0 else np.inf
+        W2 = (0.5 * delta_shell / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
+        W = 0.7 * min(W1, W2)
+        bend = W * W * (alpha + beta * W)
+    R = delta_shell - bend
+    c = e1 * e1 + e2 * e2 + e3 * e3 - R * R
+    if c >= 0.0:
+        return 0.0
+    a = w1 * w1 + w2 * w2 + w3 * w3
+    t = np.inf
+    if a > 0.0:
+        b = e1 * w1 + e2 * w2 + e3 * w3
+        sq = math.sqrt(b * b - a * c)
+        t = -c / (b + sq) if b > 0.0 else (sq - b) / a
+    if t < W:
+        return t
+    if W >= S:
+        return np.inf
+    return W
