@@ -39,6 +39,10 @@ def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float
     collisions_per_particle : collisions each particle has during the averaging (default 600). [-]
     dt_rule : ``"accuracy"`` (default: ``dt = tau_p/40``) or ``"paper"`` (``min(tau_p, tau_c)/50``). [-]
     dt : the time step instead of a rule. [1/gamma]
+    integrator : ``"split"`` (default: kick-drift-kick, straight flights between half kicks) or
+        ``"exact"`` (exact flights under drag in the shear between events; dt only paces the
+        samples). At St = 1 the exact flights show the chattering of pairs held together by the
+        shear: more collisions per encounter, a shorter tau_c (docs/theory.md, "Exact flights"). [-]
     dt_factor : the paper rule's divisor (default 50). [-]
     tau_p : particle relaxation time in ``(0, inf]`` instead of ``St``. [1/gamma]
     max_time : cap on the simulated time, transient included. [1/gamma]

@@ -214,7 +214,7 @@ class Simulation:
         C[:, :, 0] -= gamma * np.stack([st.x[:, 1] for st in states])
         return [Frame(time=float(st.time), C=C[k], disp=st.disp, n_collisions=int(st.n_collisions),
                       virial=np.asarray(st.virial), energy_loss=float(st.energy_loss), x=st.x, shear_rate=gamma,
-                      n_tc_elastic=int(st.n_tc_elastic))
+                      n_tc_elastic=int(st.n_tc_elastic), n_encounters=int(st.n_encounters))
                 for k, st in enumerate(states)]
 
     def _attach_trajectory(self, trajectory) -> None:

@@ -56,6 +56,12 @@ class State:
     last_collision: np.ndarray = field(default=None, repr=False)
     #: cumulative collisions of an inelastic run made elastic by the TC model [-]
     n_tc_elastic: int = 0
+    #: cumulative encounters: collisions of a pair other than two particles whose latest
+    #: collisions were with each other (``sheardiff.sim.collide.is_encounter``) [-]
+    n_encounters: int = 0
+    #: original index of each particle's latest collision partner, (N,) int64, original order;
+    #: -1 = none yet (None before the first advance)
+    last_partner: np.ndarray = field(default=None, repr=False)
     #: neighbour lists in the kernel's order (``sheardiff.sim.nlist.NeighbourList``) or None
     nlist: tuple = field(default=None, repr=False)
     #: the geometry ``nlist`` was built for (``sheardiff.sim.nlist.ShellGeometry``) or None

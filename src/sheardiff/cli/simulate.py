@@ -145,6 +145,9 @@ def format_summary(result) -> str:
               help="Time step: 'accuracy' = tau_p/40 (collisions are exact inside a step); "
                    "'paper' = min(tau_p, tau_c)/dt-factor (section II).")
 @click.option("--dt", "dt", default=None, metavar="FLOAT", help="Time step instead of --dt-rule.")
+@click.option("--integrator", "integrator", default="split", show_default=True, type=click.Choice(["split", "exact"]),
+              help="Drag between collisions: 'split' = kick-drift-kick (straight flights between half kicks); "
+                   "'exact' = exact flights under drag in the shear (dt only paces the samples).")
 @click.option("--dt-factor", "dt_factor", default="50", show_default=True, metavar="FLOAT",
               help="The paper rule's dt = min(tau_p, tau_c)/dt_factor.")
 @click.option("--tc-time", "tc_time", default=None, metavar="FLOAT",
@@ -171,7 +174,8 @@ def format_summary(result) -> str:
 @click.option("--R-diss", "R_diss", default="1", show_default=True, metavar="FLOAT",
               help="Hydrodynamic dissipation factor (Sangani et al. 1996): drag rate x R_diss, tau_p -> tau_p/R_diss.")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar, no table.")
-def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_particle, dt_rule, dt, dt_factor,
+def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_particle, dt_rule, dt, integrator,
+            dt_factor,
             max_time, tc_time, shell_width, out, json_path, checkpoint, checkpoint_every, trajectory, trajectory_every,
             trajectory_transient, R_diss, quiet):
     """Run one discrete particle simulation and print its summary."""
@@ -192,7 +196,7 @@ def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_pa
         phi=_number(phi, "phi"), e=_number(e, "e"), L=_number(L, "L"),
         shear_rate=_number(shear_rate, "shear_rate"), T0=_number(T0, "T0"), start=start, seed=seed,
         collisions_per_particle=_number(collisions_per_particle, "collisions_per_particle"),
-        dt_rule=dt_rule, dt=None if dt is None else _number(dt, "dt"),
+        dt_rule=dt_rule, dt=None if dt is None else _number(dt, "dt"), integrator=integrator,
         dt_factor=_number(dt_factor, "dt_factor"),
         max_time=None if max_time is None else _number(max_time, "max_time"),
     )

@@ -9,7 +9,7 @@ import warnings
 import click
 
 from sheardiff.params import ParameterError
-from sheardiff.settings import DEFAULT_DT_RULE, DT_RULES, PAPER, START_RULES
+from sheardiff.settings import DEFAULT_DT_RULE, DT_RULES, INTEGRATORS, PAPER, START_RULES
 from sheardiff.sweep.claims import DEFAULT_CLAIM_TIMEOUT_S
 from sheardiff.sweep.runner import DEFAULT_CONNECT_TIMEOUT_S
 
@@ -56,7 +56,9 @@ def _one_line_store_warnings():
 
 
 def sweep_options(f):
-    """Options shared by ``sweep`` and ``reproduce`` (store, scheduler, workers, time-step rule)."""
+    """Options shared by ``sweep`` and ``reproduce`` (store, scheduler, workers, time-step rule, integrator)."""
+    f = click.option("--integrator", "integrator", type=click.Choice(INTEGRATORS), default="split", show_default=True,
+                     help="Drag between collisions: 'split' = kick-drift-kick, 'exact' = exact flights under drag.")(f)
     f = click.option("--dt-rule", "dt_rule", type=click.Choice(DT_RULES), default=DEFAULT_DT_RULE, show_default=True,
                      help="Time-step rule: 'accuracy' = tau_p/40 (collisions are exact inside a step), "
                           "'paper' = min(tau_p, tau_c)/50 (section II).")(f)
@@ -97,7 +99,7 @@ def sweep_options(f):
 @click.option("--progress/--no-progress", default=True, show_default=True, help="Progress bar over runs.")
 @click.option("--run-fn", default=None, hidden=True, help="Alternative task body 'module:function'.")
 def command(St, phi, seeds, first_seed, e, L, start, collisions_per_particle, max_time, store_path, scheduler, workers,
-            dt_rule, connect_timeout, wait, claim_timeout, progress, run_fn):
+            dt_rule, integrator, connect_timeout, wait, claim_timeout, progress, run_fn):
     """Run every (St, phi, e, L, start, seed) point on Dask into a results store.
 
     Points already complete in the store are skipped; failed, missing or quarantined ones
@@ -114,7 +116,7 @@ def command(St, phi, seeds, first_seed, e, L, start, collisions_per_particle, ma
                          axes={"e": parse_values(e, "--e"), "L": parse_values(L, "--L"),
                                "start": parse_starts(start)},
                          collisions_per_particle=collisions_per_particle, max_time=max_time,
-                         dt_rule=dt_rule)
+                         dt_rule=dt_rule, integrator=None if integrator == "split" else integrator)
     if not connect_timeout > 0:
         raise ParameterError(f"--connect-timeout must be > 0 seconds; got {connect_timeout}")
     if not claim_timeout > 0:

@@ -69,6 +69,8 @@ class Frame:
     x : positions wrapped into ``[0, L)^3``, (N, 3) (``None`` where a caller has none). [a]
     shear_rate : gamma. [1/time]
     n_tc_elastic : cumulative collisions made elastic by the TC model. [-]
+    n_encounters : cumulative encounters (collisions that are not repeats of a pair, see
+        :func:`sheardiff.sim.collide.is_encounter`). [-]
     """
 
     time: float
@@ -80,6 +82,7 @@ class Frame:
     x: np.ndarray | None = None
     shear_rate: float = 1.0
     n_tc_elastic: int = 0
+    n_encounters: int = 0
 
 
 class Sampler:

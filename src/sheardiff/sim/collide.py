@@ -109,6 +109,21 @@ def tc_restitution(e, t, last_a, last_b, tc_time):
     return e
 
 
+@njit(inline="always", **JIT_FLAGS)
+def is_encounter(last_a, last_b, id_a, id_b):
+    """Whether a collision of ``A`` and ``B`` is an *encounter*: not a repeat of a pair whose two
+    particles' latest collisions were with each other (``last_a == id_b and last_b == id_a``). [-]
+
+    Repeats are the chattering of a pair held together (in the compressional quadrant of the
+    shear, docs/theory.md "Exact flights"), whose count depends on how finely the integrator
+    resolves it; the encounters do not.
+
+    last_a, last_b : original indices of the latest partners of A and B (-1 = none). [-]
+    id_a, id_b : original indices of A and B. [-]
+    """
+    return not (last_a == id_b and last_b == id_a)
+
+
 # ---------------------------------------------------------------- event calendar
 class Calendar(NamedTuple):
     """One pending event per particle; the particles that have one inside the drift form an
@@ -298,6 +313,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     count = p.count
     collisions = p.collisions
     last_collision = p.last_collision
+    last_partner = p.last_partner
+    n_encounters = acc.n_encounters
     perm = p.perm
     pref = nl.pref
     q = nl.q
@@ -386,6 +403,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     resume = -1  # a particle whose shell event waits for its row to be entered after a growth
     while True:  # outer loop: runs again only after the neighbour list had to grow
         nbr = nl.nbr
+        lb_t = np.empty(nbr.shape[1])  # exact flights: contact lower bounds of one row, and whose
+        lb_k = np.empty(nbr.shape[1], dtype=np.int64)
         grown = -1
         grown_m = 0
         while True:
@@ -503,6 +522,12 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                             virial[c, 2] -= rc * J * kz
                         energy_loss[0] += loss
                         n_collisions[0] += 1
+                        ida = perm[a]
+                        idb = perm[b]
+                        if is_encounter(last_partner[a], last_partner[b], ida, idb):
+                            n_encounters[0] += 1
+                        last_partner[a] = idb
+                        last_partner[b] = ida
                         count[a] += 1
                         count[b] += 1
                         collisions[a] += 1
@@ -536,7 +561,64 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 vi2 = v[i, 2]
                 best = ti + _shell_event_time(x, v, disp, pref, q, i, gamma, delta_shell, drag, h - ti, tau_inv)
                 who = SHELL_EVENT
-                for k in range(nn[i]):
+                # exact flights: pass 1 bounds every neighbour's contact from below on straight guesses
+                # (no flight), pass 2 searches exactly in the order of the bounds until the next bound
+                # is not earlier than the best found (usually one or two searches)
+                n_lb = 0
+                for k in range(nn[i] if drag else 0):
+                    c = nbr[i, k]
+                    if c == sk:
+                        continue
+                    tc = tl[c]
+                    if tc > ti:  # a neighbour ahead of a stale i: searched from tc
+                        lb_t[n_lb] = tc
+                        lb_k[n_lb] = c
+                        n_lb += 1
+                        continue
+                    hb = ti - tc
+                    pe, ve = _flight.guess_errors(v[c, 0] - gamma * x[c, 1], v[c, 1], v[c, 2], hb, gamma, tau_inv)
+                    r1, r2, r3, k2 = min_image(xi0 - (x[c, 0] + v[c, 0] * hb), xi1 - (x[c, 1] + v[c, 1] * hb),
+                                               xi2 - (x[c, 2] + v[c, 2] * hb), delta0 + shiftL * ti, L)
+                    lb = _flight.contact_lower_bound(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1],
+                                                     vi2 - v[c, 2], h - ti, pe, ve, gamma, tau_inv)
+                    if ti + lb < best:
+                        lb_t[n_lb] = ti + lb
+                        lb_k[n_lb] = c
+                        n_lb += 1
+                while n_lb > 0:
+                    m = 0
+                    for k in range(1, n_lb):
+                        if lb_t[k] < lb_t[m]:
+                            m = k
+                    if not lb_t[m] < best:
+                        break
+                    c = lb_k[m]
+                    n_lb -= 1
+                    lb_t[m] = lb_t[n_lb]
+                    lb_k[m] = lb_k[n_lb]
+                    tc = tl[c]
+                    t0 = ti if ti > tc else tc
+                    ha = t0 - ti
+                    hb = t0 - tc
+                    # both on their exact flights to the common time t0
+                    ya0, ya1, ya2, wa0, wa1, wa2 = xi0, xi1, xi2, vi0, vi1, vi2
+                    if ha > 0.0:
+                        ya0, ya1, ya2, wa0, wa1, wa2 = _flight.flown(xi0, xi1, xi2, vi0, vi1, vi2, ha, gamma,
+                                                                     tau_p, tau_inv)
+                    yb0, yb1, yb2, wb0, wb1, wb2 = x[c, 0], x[c, 1], x[c, 2], v[c, 0], v[c, 1], v[c, 2]
+                    if hb > 0.0:
+                        yb0, yb1, yb2, wb0, wb1, wb2 = _flight.flown(yb0, yb1, yb2, wb0, wb1, wb2, hb, gamma,
+                                                                     tau_p, tau_inv)
+                    r1, r2, r3, k2 = min_image(ya0 - yb0, ya1 - yb1, ya2 - yb2, delta0 + shiftL * t0, L)
+                    win = (best if best < h else h) - t0  # only a contact before the best matters
+                    tp, ov, _at = _flight.pair_contact(r1, r2, r3, wa0 - wb0 - k2 * shiftL, wa1 - wb1, wa2 - wb2,
+                                                       win if win > 0.0 else 0.0, gamma, tau_p, tau_inv)
+                    if ov > ovmax:
+                        ovmax = ov
+                    if t0 + tp < best:
+                        best = t0 + tp
+                        who = c
+                for k in range(0 if drag else nn[i]):
                     c = nbr[i, k]
                     if c == sk:
                         continue
@@ -544,28 +626,11 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     t0 = ti if ti > tc else tc
                     ha = t0 - ti
                     hb = t0 - tc
-                    if drag:
-                        # both on their exact flights to the common time t0
-                        ya0, ya1, ya2, wa0, wa1, wa2 = xi0, xi1, xi2, vi0, vi1, vi2
-                        if ha > 0.0:
-                            ya0, ya1, ya2, wa0, wa1, wa2 = _flight.flown(xi0, xi1, xi2, vi0, vi1, vi2, ha, gamma,
-                                                                         tau_p, tau_inv)
-                        yb0, yb1, yb2, wb0, wb1, wb2 = x[c, 0], x[c, 1], x[c, 2], v[c, 0], v[c, 1], v[c, 2]
-                        if hb > 0.0:
-                            yb0, yb1, yb2, wb0, wb1, wb2 = _flight.flown(yb0, yb1, yb2, wb0, wb1, wb2, hb, gamma,
-                                                                         tau_p, tau_inv)
-                        r1, r2, r3, k2 = min_image(ya0 - yb0, ya1 - yb1, ya2 - yb2, delta0 + shiftL * t0, L)
-                        # only a contact before the current best matters (cheaper searches)
-                        win = (best if best < h else h) - t0
-                        tp, ov, _at = _flight.pair_contact(r1, r2, r3, wa0 - wb0 - k2 * shiftL, wa1 - wb1, wa2 - wb2,
-                                                           win if win > 0.0 else 0.0, gamma, tau_p, tau_inv)
-                    else:
-                        r1, r2, r3, k2 = min_image((xi0 + vi0 * ha) - (x[c, 0] + v[c, 0] * hb),
-                                                   (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
-                                                   (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
-                                                   delta0 + shiftL * t0, L)
-                        tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2],
-                                            h - t0)
+                    r1, r2, r3, k2 = min_image((xi0 + vi0 * ha) - (x[c, 0] + v[c, 0] * hb),
+                                               (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
+                                               (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
+                                               delta0 + shiftL * t0, L)
+                    tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2], h - t0)
                     if ov > ovmax:
                         ovmax = ov
                     if t0 + tp < best:

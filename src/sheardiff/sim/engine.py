@@ -82,6 +82,8 @@ def _global_rebuild(p, nl, cfg, acc, t):
         p.collisions[:] = tmp_c
         tmp_t = p.last_collision[order]
         p.last_collision[:] = tmp_t
+        tmp_i = p.last_partner[order]
+        p.last_partner[:] = tmp_i
     p.count[:] = 0
     nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells)
     acc.n_overflows[0] += n_over
@@ -118,6 +120,7 @@ def _record(p, acc, snap):
     snap.virial[k, :, :] = acc.virial
     snap.energy_loss[k] = acc.energy_loss[0]
     snap.n_tc_elastic[k] = acc.n_tc_elastic[0]
+    snap.n_encounters[k] = acc.n_encounters[0]
     snap.n[0] = k + 1
 
 
@@ -249,7 +252,8 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
                   count=np.zeros(N, dtype=np.int64),
                   collisions=(np.zeros(N, dtype=np.int64) if s.collisions is None else s.collisions[perm]),
                   tl=np.zeros(N),
-                  last_collision=(np.full(N, -np.inf) if s.last_collision is None else s.last_collision[perm]))
+                  last_collision=(np.full(N, -np.inf) if s.last_collision is None else s.last_collision[perm]),
+                  last_partner=(np.full(N, -1, dtype=np.int64) if s.last_partner is None else s.last_partner[perm]))
     acc = Accumulators(virial=np.ascontiguousarray(s.virial, dtype=np.float64),
                        energy_loss=np.array([s.energy_loss]), max_overlap=np.array([s.max_overlap]),
                        n_collisions=np.array([s.n_collisions], dtype=np.int64),
@@ -257,7 +261,8 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
                        n_shell=np.array([s.n_shell], dtype=np.int64),
                        n_subdrifts=np.array([s.n_subdrifts], dtype=np.int64),
                        n_overflows=np.array([s.n_overflows], dtype=np.int64),
-                       n_tc_elastic=np.array([s.n_tc_elastic], dtype=np.int64))
+                       n_tc_elastic=np.array([s.n_tc_elastic], dtype=np.int64),
+                       n_encounters=np.array([s.n_encounters], dtype=np.int64))
     log = new_log(int(event_log["capacity"]) if event_log is not None else 0)
     snap = snapshots if snapshots is not None else _NO_SNAPSHOTS
     if snap.x.shape[0] > 0 and snap.x.shape[1] != N:
@@ -268,7 +273,7 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
                            f"{_flag_message(flag)}")
     # scatter back into the original particle order
     for name, arr in (("x", p.x), ("v", p.v), ("disp", p.disp), ("collisions", p.collisions),
-                      ("last_collision", p.last_collision)):
+                      ("last_collision", p.last_collision), ("last_partner", p.last_partner)):
         out = np.empty_like(arr)
         out[p.perm] = arr
         setattr(s, name, out)
@@ -283,6 +288,7 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     s.n_subdrifts = int(acc.n_subdrifts[0])
     s.n_overflows = int(acc.n_overflows[0])
     s.n_tc_elastic = int(acc.n_tc_elastic[0])
+    s.n_encounters = int(acc.n_encounters[0])
     s.step = int(s.step + n_steps)
     s.time = float(s.step * s.dt)
     if event_log is not None:
@@ -316,7 +322,8 @@ def advance_sampled(state: State, params: SimParams, n_samples: int, steps_per_s
         samples.append(State(x=snap.x[k], v=snap.v[k], disp=snap.disp[k], time=float(step * dt), step=step,
                              n_collisions=int(snap.n_collisions[k]), virial=snap.virial[k],
                              energy_loss=float(snap.energy_loss[k]), max_overlap=final.max_overlap, dt=dt,
-                             collisions=snap.collisions[k], n_tc_elastic=int(snap.n_tc_elastic[k])))
+                             collisions=snap.collisions[k], n_tc_elastic=int(snap.n_tc_elastic[k]),
+                             n_encounters=int(snap.n_encounters[k])))
     return final, samples
 
 

@@ -143,6 +143,25 @@ def _line_time(c, b, gg):
     return c / (-b + math.sqrt(disc))
 
 
+@njit(inline="always", **JIT_FLAGS)
+def _bend_reach(alpha, beta, d, gn):
+    """Smallest ``t`` at which the bend bound could cover ``d + gn t`` (``d, gn >= 0``): the larger
+    of the positive roots of ``alpha t^2 + beta t^3 = d`` (bounded below by the root of the larger
+    term) and ``alpha t + beta t^2 = gn``; ``inf`` without bend. [time]"""
+    if alpha <= 0.0 and beta <= 0.0:
+        return np.inf
+    t_gn = 0.0
+    if gn > 0.0:
+        t_gn = 2.0 * gn / (alpha + math.sqrt(alpha * alpha + 4.0 * beta * gn))
+    t_d = 0.0
+    if d > 0.0:
+        # alpha t^2 + beta t^3 = d has its root above min(sqrt(d / (2 alpha)), (d / (2 beta))^(1/3))
+        t1 = math.sqrt(0.5 * d / alpha) if alpha > 0.0 else np.inf
+        t2 = (0.5 * d / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
+        t_d = t1 if t1 < t2 else t2
+    return t_gn if t_gn > t_d else t_d
+
+
 @njit(**JIT_FLAGS)
 def contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
     """First contact ``|r(t)| = 2a`` of a pair in exact flight within ``[0, H]`` by safe advancement
@@ -165,17 +184,15 @@ def contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
         S = H - t
         if S <= 0.0:
             return np.inf, False
-        if d <= GAP_TOL:
-            # at contact and receding (or tangent): a window in which the separation grows faster
-            # than the bend, |r + g t| - 2a >= 2 b t / (4 + d + |g| W) >= alpha t^2 + beta t^3
-            if b <= 0.0:
-                return np.inf, False  # tangent: no contact on any scale resolvable here
-            W = S
-            for _k in range(60):
-                if 2.0 * b / (4.0 + d + math.sqrt(gg) * W) >= alpha * W + beta * W * W:
-                    break
-                W *= 0.5
-            step = W
+        if b >= 0.0:
+            # receding (or tangent): |r + g t| >= |r| + g_n t (g_n = r.g/|r|), so a contact needs the
+            # bend to cover d + g_n t: no contact before the larger of the times at which
+            # alpha t^2 + beta t^3 reaches d and alpha t + beta t^2 reaches g_n
+            step = _bend_reach(alpha, beta, d if d > 0.0 else 0.0, b / math.sqrt(rr))
+            if step >= S:
+                return np.inf, False
+            if not step > 0.0:
+                return np.inf, False  # tangent at contact: no contact resolvable here
         else:
             W = S
             line = _line_time(rr - CONTACT * CONTACT, b, gg)
@@ -220,6 +237,51 @@ def pair_contact(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
         return np.inf, ov, False
     t, at = contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv)
     return t, ov, at
+
+
+@njit(inline="always", **JIT_FLAGS)
+def guess_errors(C1, C2, C3, h, gamma, tau_inv):
+    """``(position_error, velocity_error)`` of the straight guess ``(x + v h, v)`` for an exact flight
+    of ``h`` from peculiar velocity ``C``: the bend bound, and ``|v(h) - v|_1 <= 2 alpha h + 3 beta h^2``
+    (``|C_k| (1 - E) <= |C_k| u``; ``tau_p (1 - E) - h E <= h u / 2``). [a, a/time]"""
+    alpha, beta = bend_coefficients(C1, C2, C3, gamma, tau_inv)
+    return h * h * (alpha + beta * h), h * (2.0 * alpha + 3.0 * beta * h)
+
+
+@njit(inline="always", **JIT_FLAGS)
+def contact_lower_bound(r1, r2, r3, g1, g2, g3, W, pos_err, vel_err, gamma, tau_inv):
+    """A time ``<=`` the first contact within ``[0, W]`` of a pair whose exact state differs from
+    the guess ``(r, g)`` by at most ``pos_err`` and ``vel_err`` (1-norm); ``inf`` if no contact
+    within ``W`` is possible. [time]
+
+    The guess's straight line against the sphere inflated by everything it misses over ``W``:
+    ``pos_err + vel_err W + alpha' W^2 + beta' W^3`` (``alpha', beta'`` of the guess's peculiar
+    velocity widened by the errors).
+    """
+    c1 = abs(g1 - gamma * r2) + vel_err + gamma * pos_err
+    a2 = abs(g2) + vel_err
+    alpha = 0.5 * tau_inv * (c1 + a2 + abs(g3) + vel_err)
+    beta = (gamma * tau_inv / 6.0) * a2
+    R = CONTACT + pos_err + W * (vel_err + W * (alpha + beta * W))
+    rr = r1 * r1 + r2 * r2 + r3 * r3
+    c = rr - R * R
+    b = r1 * g1 + r2 * g2 + r3 * g3
+    if c <= 0.0:
+        if b <= 0.0:
+            return 0.0
+        # receding: |r + g t| >= |r| + g_n t, so a contact needs pos_err + alpha' t^2 + beta' t^3 to
+        # cover the gap and (g_n - vel_err) t
+        rn = math.sqrt(rr)
+        d = rn - CONTACT - pos_err
+        gn = b / rn - vel_err
+        if d < 0.0 or gn <= 0.0:
+            return 0.0
+        t = _bend_reach(alpha, beta, d, gn)
+        return t if t < W else np.inf
+    if b >= 0.0 or c + 2.0 * b * W > 0.0:
+        return np.inf
+    t = _line_time(c, b, g1 * g1 + g2 * g2 + g3 * g3)
+    return t if t < W else np.inf
 
 
 @njit(inline="always", **JIT_FLAGS)

@@ -36,6 +36,8 @@ class Particles(NamedTuple):
     tl : local time of ``x`` inside the current drift (0 outside), (N,). [1/gamma]
     last_collision : absolute time of each particle's latest collision (``-inf`` = none yet), the
         TC model's clock (:func:`.collide.tc_restitution`), (N,). [1/gamma]
+    last_partner : original index of each particle's latest collision partner (-1 = none yet),
+        the encounter test (:func:`.collide.is_encounter`), (N,). [-]
     """
 
     x: np.ndarray
@@ -46,6 +48,7 @@ class Particles(NamedTuple):
     collisions: np.ndarray
     tl: np.ndarray
     last_collision: np.ndarray
+    last_partner: np.ndarray
 
 
 class KernelConfig(NamedTuple):
@@ -92,6 +95,7 @@ class Accumulators(NamedTuple):
         global list rebuilds, shell events, drifts cut short (strain horizon), neighbour-capacity
         overflows handled by growing the list. [-]
     n_tc_elastic : collisions of an inelastic run (``e < 1``) made elastic by the TC model, (1,). [-]
+    n_encounters : collisions that are encounters (:func:`.collide.is_encounter`), (1,). [-]
     """
 
     virial: np.ndarray
@@ -103,6 +107,7 @@ class Accumulators(NamedTuple):
     n_subdrifts: np.ndarray
     n_overflows: np.ndarray
     n_tc_elastic: np.ndarray
+    n_encounters: np.ndarray
 
 
 class EventLog(NamedTuple):
@@ -128,6 +133,7 @@ class Snapshots(NamedTuple):
     virial : cumulative ``sum r_AB,i dp_A,j``, (K, 3, 3). [m a^2 gamma]
     energy_loss : cumulative collisional energy loss, (K,). [m (gamma a)^2]
     n_tc_elastic : cumulative collisions made elastic by the TC model, (K,). [-]
+    n_encounters : cumulative encounters, (K,). [-]
     n : snapshots written, (1,). [-]
     """
 
@@ -140,6 +146,7 @@ class Snapshots(NamedTuple):
     virial: np.ndarray
     energy_loss: np.ndarray
     n_tc_elastic: np.ndarray
+    n_encounters: np.ndarray
     n: np.ndarray
 
 
@@ -152,7 +159,7 @@ def new_snapshots(capacity: int, N: int, every: int) -> Snapshots:
     K = int(capacity)
     return Snapshots(int(every) if K > 0 else 0, np.empty((K, N, 3)), np.empty((K, N, 3)), np.empty((K, N, 3)),
                      np.empty((K, N), dtype=np.int64), np.zeros(K, dtype=np.int64), np.zeros((K, 3, 3)), np.zeros(K),
-                     np.zeros(K, dtype=np.int64), np.zeros(1, dtype=np.int64))
+                     np.zeros(K, dtype=np.int64), np.zeros(K, dtype=np.int64), np.zeros(1, dtype=np.int64))
 
 
 def new_log(capacity: int) -> EventLog:
