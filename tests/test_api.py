@@ -51,6 +51,26 @@ def test_summary_has_exactly_the_contract_keys(sheared):
     assert s["time"] == pytest.approx(s["steps"] * s["dt"])
 
 
+def test_encounters_are_at_most_the_collisions_and_no_repeat_in_an_ignited_run(sheared):
+    s = sheared.summary()
+    assert s["tau_encounter"] >= s["tau_c"]
+    assert s["collisions_per_encounter"] == pytest.approx(s["tau_encounter"] / s["tau_c"], rel=1e-12)
+    assert 1.0 <= s["collisions_per_encounter"] < 1.1  # ignited: a pair rarely collides twice in a row
+    assert sheared.to_xarray().attrs["tau_encounter"] == pytest.approx(s["tau_encounter"])
+
+
+def test_exact_flights_give_a_run_with_the_same_physics_as_the_split_steps(sheared):
+    """St 3.5, phi 0.2, N = 83: the exact integrator's summary matches the split run's within
+    the statistics of the tiny box (dt = 0.125 paces the samples)."""
+    exact = sheardiff.simulate(St=3.5, phi=0.2, L=12, collisions_per_particle=50, seed=0, integrator="exact")
+    a, b = sheared.summary(), exact.summary()
+    assert b["inputs"]["integrator"] == "exact" and b["dt"] == pytest.approx(0.125)
+    assert b["max_overlap"] < 1e-9
+    assert abs(b["T"] / a["T"] - 1) < 0.15
+    assert abs(b["tau_c"] / a["tau_c"] - 1) < 0.15
+    assert abs(b["energy_balance_residual"]) < 0.08
+
+
 def test_kinetic_stress_of_a_sheared_suspension_is_anisotropic(sheared):
     T = np.asarray(sheared["T_ij"])
     err = np.asarray(sheared["T_ij_err"])

@@ -19,8 +19,18 @@ def test_four_spellings_of_one_run_give_one_key():
 
 def test_a_different_input_gives_a_different_key():
     base = run_key({"St": 1, "phi": 0.1})
-    for change in ({"seed": 1}, {"L": 32}, {"dt_rule": "paper"}, {"samples_per_tau": 5}, {"e": 0.9}):
+    for change in ({"seed": 1}, {"L": 32}, {"dt_rule": "paper"}, {"samples_per_tau": 5}, {"e": 0.9},
+                   {"integrator": "exact"}):
         assert run_key({"St": 1, "phi": 0.1, **change}) != base, change
+
+
+def test_the_default_integrator_keeps_the_keys_of_runs_from_before_the_option():
+    spec = RunSpec.from_inputs({"St": 1, "phi": 0.1, "integrator": "split"})
+    assert "integrator" not in spec.key_inputs() and spec.inputs()["integrator"] == "split"
+    assert run_key(spec.key_inputs()) == run_key({"St": 1, "phi": 0.1})
+    exact = RunSpec.from_inputs({"St": 1, "phi": 0.1, "integrator": "exact"})
+    assert exact.key_inputs()["integrator"] == "exact"
+    assert exact.params.dt == pytest.approx(0.1)  # exact flights: dt paces the samples (tau_p / 10)
 
 
 def test_tau_p_and_st_spell_the_same_sheared_run():
@@ -49,6 +59,7 @@ def test_types_are_normalised():
     ({"St": 1, "phi": 0.1, "block_length": 2}, "block_length"), ({"St": 1}, "phi"),
     ({"St": 1, "phi": 0.1, "dt_rule": "fast"}, "dt_rule"), ({"St": 1, "phi": 0.1, "dt": -1.0}, "dt"),
     ({"St": 1, "phi": 0.1, "tau_p": 3.0}, "St or tau_p"),
+    ({"St": 1, "phi": 0.1, "integrator": "verlet"}, "integrator"),
 ])
 def test_bad_inputs_name_the_parameter(inputs, word):
     with pytest.raises(ParameterError, match=word):
