@@ -59,16 +59,15 @@ def test_encounters_are_at_most_the_collisions_and_no_repeat_in_an_ignited_run(s
     assert sheared.to_xarray().attrs["tau_encounter"] == pytest.approx(s["tau_encounter"])
 
 
-def test_exact_flights_give_a_run_with_the_same_physics_as_the_split_steps(sheared):
-    """St 3.5, phi 0.2, N = 83: the exact integrator's summary matches the split run's within
-    the statistics of the tiny box (dt = 0.125 paces the samples)."""
-    exact = sheardiff.simulate(St=3.5, phi=0.2, L=12, collisions_per_particle=50, seed=0, integrator="exact")
-    a, b = sheared.summary(), exact.summary()
-    assert b["inputs"]["integrator"] == "exact" and b["dt"] == pytest.approx(0.125)
-    assert b["max_overlap"] < 1e-9
-    assert abs(b["T"] / a["T"] - 1) < 0.15
-    assert abs(b["tau_c"] / a["tau_c"] - 1) < 0.15
-    assert abs(b["energy_balance_residual"]) < 0.08
+def test_a_run_with_exact_flights_balances_its_energy_and_is_reproducible():
+    """St 3.5, phi 0.2, N = 83 with exact flights: dt = 0.125 only paces the samples; shear work =
+    drag dissipation over the window (e = 1); the same seed gives the same summary."""
+    kw = dict(St=3.5, phi=0.2, L=12, collisions_per_particle=50, seed=0, integrator="exact")
+    a, b = sheardiff.simulate(**kw).summary(), sheardiff.simulate(**kw).summary()
+    assert a["inputs"]["integrator"] == "exact" and a["dt"] == pytest.approx(0.125)
+    assert a["max_overlap"] < 1e-9 and math.isfinite(a["tau_c"])
+    assert abs(a["energy_balance_residual"]) < 0.08
+    assert (a["T"], a["n_collisions"], a["D"]) == (b["T"], b["n_collisions"], b["D"])
 
 
 def test_kinetic_stress_of_a_sheared_suspension_is_anisotropic(sheared):

@@ -593,11 +593,11 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     if not lb_t[m] < best:
                         break
                     c = lb_k[m]
+                    t0 = lb_t[m]  # no contact before the bound: the search starts there
                     n_lb -= 1
                     lb_t[m] = lb_t[n_lb]
                     lb_k[m] = lb_k[n_lb]
                     tc = tl[c]
-                    t0 = ti if ti > tc else tc
                     ha = t0 - ti
                     hb = t0 - tc
                     # both on their exact flights to the common time t0

@@ -52,6 +52,8 @@ GAP_TOL = 1e-10
 MAX_ADVANCES = 64
 #: Below ``u = t / tau_p`` of this size ``phi`` and ``psi`` come from their series (no cancellation). [-]
 SERIES_U = 0.125
+#: Below this ``u`` a shorter series suffices (the flights inside a step at St >= 5). [-]
+SHORT_SERIES_U = 0.02
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -62,6 +64,16 @@ def drag_factors(h, tau_p, tau_inv):
     if tau_inv == 0.0:
         return h, 1.0, 0.0, 0.0
     u = h * tau_inv
+    if u < SHORT_SERIES_U:
+        # the series to u^8 (truncation below 1e-16 relative at u = SHORT_SERIES_U)
+        p = u * u * (0.5 + u * (-1.0 / 6.0 + u * (1.0 / 24.0 + u * (-1.0 / 120.0 + u * (1.0 / 720.0 + u * (
+            -1.0 / 5040.0 + u * (1.0 / 40320.0)))))))
+        w = u * u * u * (1.0 / 6.0 + u * (-2.0 / 24.0 + u * (3.0 / 120.0 + u * (-4.0 / 720.0 + u * (
+            5.0 / 5040.0 + u * (-6.0 / 40320.0))))))
+        phi = tau_p * p
+        psi = tau_p * tau_p * w
+        s = h - phi
+        return s, 1.0 - s * tau_inv, phi, psi
     if u < SERIES_U:
         # phi/tau_p = sum_{n>=2} (-u)^n / n!,  psi/tau_p^2 = sum_{n>=3} (-1)^(n-1) (n-2) u^n / n!
         # Horner forms of the series to u^12 (truncation below 1e-14 relative at u = SERIES_U)
