@@ -33,7 +33,7 @@ CHECKPOINT_EVERY_S = 300.0
 #: Steps per chunk or sample when the interval is unknown (no drag, no collision time yet). [-]
 UNKNOWN_INTERVAL_STEPS = 5
 #: Layout version of checkpoint files.
-CHECKPOINT_VERSION = 2
+CHECKPOINT_VERSION = 3
 #: Samples of the averaging window between two evaluations of its stopping rules: the window
 #: ends at the first such boundary where they hold, and one kernel call serves them all. [-]
 STOP_CHECK_SAMPLES = 32

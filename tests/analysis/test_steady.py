@@ -41,6 +41,20 @@ def test_a_ramp_or_an_unfinished_transient_is_not_steady():
     assert detect_steady_state(T[:40], y[:40]) is None  # too short to say
 
 
+def test_a_growth_still_under_way_is_not_steady():
+    """Regression (St 10, phi 0.05, cold start): T rising like an ignition, the record ending at
+    half the plateau. The MSER keeps the whole record; the trend inflates the raw halves' block
+    errors; the test on the detrended halves sees it."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(0.0, 31.25, 26 * 10)
+    y = 150.0 / (1.0 + np.exp(-(t - 30.0) / 5.0)) * (1 + 0.03 * rng.standard_normal(t.size))
+    assert detect_steady_state(t, y) is None
+    tt = np.linspace(0.0, 120.0, 960)
+    yy = 150.0 / (1.0 + np.exp(-(tt - 30.0) / 5.0)) * (1 + 0.03 * rng.standard_normal(tt.size))
+    i = detect_steady_state(tt, yy)
+    assert i is not None and tt[i] > 45.0  # found once the growth is over
+
+
 def test_stationary_and_constant_series_are_steady_from_the_start():
     rng = np.random.default_rng(5)
     y = 1.0 + 0.1 * rng.standard_normal(T.size)

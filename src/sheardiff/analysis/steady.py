@@ -11,7 +11,10 @@ where the remaining drift is below the noise; overshoots are handled the same wa
 The series is declared *not yet steady* (``None``) when the MSER point lies in the second half
 of the series (the transient may still be going on), when fewer than ``min_batches`` batches
 remain, or when the two halves of the remaining plateau differ by more than ``drift_sigma``
-combined block-average errors (a slow drift the MSER cannot see).
+combined block-average errors (a slow drift the MSER cannot see). Those errors are taken from the
+plateau less its straight-line trend: a growth still under way (a cold start igniting, whose
+record can end while ``T`` still rises: the MSER then keeps the whole record) inflates the block
+errors of the raw halves enough to pass the test.
 """
 from __future__ import annotations
 
@@ -91,8 +94,13 @@ def detect_steady_state(t, y, batch: int = 5, min_batches: int = 10, drift_sigma
     if rest.size // batch < min_batches:
         return None
     half = rest.size // 2
-    m1, e1 = block_average(rest[:half])
-    m2, e2 = block_average(rest[half:])
+    m1, m2 = rest[:half].mean(), rest[half:].mean()
+    # the halves' errors from the series less its straight-line trend: a trend (a transient
+    # still under way) inflates block errors and would hide itself behind them
+    tr = t[start:] - t[start]
+    resid = rest - np.polyval(np.polyfit(tr, rest, 1), tr)
+    e1 = block_average(resid[:half])[1]
+    e2 = block_average(resid[half:])[1]
     err = np.hypot(e1, e2)
     if abs(m1 - m2) > drift_sigma * err and abs(m1 - m2) > 1e-12 * scale:
         return None
