@@ -182,6 +182,18 @@ def test_report_has_a_row_per_point_with_theory_and_a_priori_values(study):
     assert float(cells[5]) == pytest.approx(p["apriori_D22"], rel=1e-3)
 
 
+def test_report_compares_collisions_with_encounters_per_point(study):
+    text = render(study)
+    if not HAVE_ENGINE:
+        pytest.skip("synthetic runs have no encounter counts")
+    part = text.split("## Collisions and encounters")[1].split("\n## ")[0]
+    rows = [ln for ln in part.splitlines() if re.match(r"^\| (10|3\.5|1) \| 0\.\d+ \|", ln)]
+    assert len(rows) == len(TINY_ST) * len(TINY_PHI)
+    for ln in rows:
+        tau_c, tau_e, ratio = (float(c) for c in ln.strip("|").split("|")[2:5])
+        assert tau_e >= tau_c * (1 - 1e-9) and ratio >= 1.0
+
+
 def test_figures_cli_writes_eighteen_files_and_report(tiny_store, tmp_path):
     res = CliRunner().invoke(main, ["figures", "--store", str(tiny_store), "--out", str(tmp_path / "f")])
     assert res.exit_code == 0, res.output

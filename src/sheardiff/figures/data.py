@@ -218,6 +218,9 @@ def aggregate(runs: pd.DataFrame) -> pd.DataFrame:
         T_ij = np.array([[[float(r.get(f"T_ij_{i}{j}", np.nan)) for j in (1, 2, 3)] for i in (1, 2, 3)]
                          for _, r in grp.iterrows()]).mean(axis=0)
         row["T_ij"] = json.dumps(T_ij.tolist())
+        for q in ("tau_encounter", "collisions_per_encounter"):  # absent in stores before 0.5.0: nan
+            vals = pd.to_numeric(grp[q], errors="coerce") if q in grp else pd.Series([np.nan])
+            row[q] = float(vals.mean()) if vals.notna().any() else np.nan
         rows.append(row)
     pts = pd.DataFrame(rows)
     if pts.empty:

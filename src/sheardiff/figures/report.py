@@ -69,6 +69,28 @@ def tau_c_followed(points) -> dict:
     return out
 
 
+def encounter_section(pts) -> list[str]:
+    """Collisions against encounters per point (docs/theory.md section 6a): where pairs chatter
+    (quenched, dilute) ``tau_c`` depends on how the integrator resolves the repeats, the encounter
+    time does not; compared with the shear-encounter (Smoluchowski) time ``1/((8/pi) phi g0 gamma)``."""
+    if "tau_encounter" not in pts or not np.isfinite(pts["tau_encounter"].astype(float)).any():
+        return []
+    from sheardiff.theory.collisions import shear_encounter_frequency
+
+    rows = []
+    for _, r in pts.sort_values(["St", "phi"], ascending=[False, True]).iterrows():
+        rows.append([_f(r.St), _f(r.phi, 3), _f(r.tau_c), _f(r.tau_encounter), _f(r.collisions_per_encounter, 3),
+                     _f(1.0 / float(shear_encounter_frequency(float(r.phi_realised))))])
+    return ["## Collisions and encounters", "",
+            "An encounter is a collision that is not the repeat of a pair whose latest collisions were with "
+            "each other. Where pairs held together by the shear chatter (quenched, dilute), the collision "
+            "count and tau_c depend on how finely the integrator resolves the repeats, the encounter time "
+            "does not (docs/theory.md, section 6a); the shear-encounter time is that of particles following "
+            "the flow, 1/((8/pi) phi g0 gamma).", "",
+            _table(["St", "phi", "tau_c", "tau_encounter", "collisions per encounter", "shear-encounter time"],
+                   rows), ""]
+
+
 def homogeneity_section(runs) -> list[str]:
     """Report lines on the profiles across x2: every run whose density or velocity profile left
     the homogeneous state (``homogeneous = 0``, :class:`sheardiff.samplers.Profiles`) is named."""
@@ -170,6 +192,7 @@ def render(study, figures=()) -> str:
     from .report_box_size import box_size_section
     from .report_offdiagonal import offdiagonal_section
     lines += [offdiagonal_section(study), box_size_section(study)]
+    lines += encounter_section(pts)
     lines += homogeneity_section(study.runs)
     if figures:
         lines += ["## Figures", ""] + [f"- [{Path(p).name}]({Path(p).name})" for p in figures
