@@ -29,6 +29,17 @@ def _rule_dt(p):
     return float(settings.time_step(St=p.St, tau_p=p.tau_p, phi=p.phi, e=p.e, shear_rate=p.shear_rate, T0=p.T0, rule="paper"))  # the paper rule
 
 
+def _restep(s, dt):
+    """The state going on with time step ``dt``: ``engine.restep`` (dt stretched so that the time
+    stays a whole number of steps); engines before 0.5.0 lack it and only get ``dt`` set (their
+    time then jumps to ``step * dt``, moving the Lees-Edwards offset once)."""
+    if hasattr(engine, "restep"):
+        return engine.restep(s, dt)
+    s = s.copy()
+    s.dt = dt
+    return s
+
+
 def _temperature(s, shear_rate=1.0):
     C = s.peculiar_velocity(shear_rate)
     return float((C**2).mean())
@@ -43,8 +54,8 @@ def bench_case(St, phi, L, warm_strain, strain, repeat, T_strain):
     s = engine.advance(s, p, int(round(warm_strain / (p.shear_rate * s.dt))))
     rows = []
     for name, dt in dts.items():
-        s0 = s.copy()
-        s0.dt = dt
+        s0 = _restep(s, dt)
+        dt = s0.dt
         n = max(1, int(round(strain / (p.shear_rate * dt))))
         wall = cpu = math.inf
         for _ in range(max(1, repeat)):
@@ -64,7 +75,7 @@ def bench_case(St, phi, L, warm_strain, strain, repeat, T_strain):
         rows.append(row)
         print(json.dumps(row), flush=True)
     if T_strain > 0:
-        s.dt = dts["rule"]
+        s = _restep(s, dts["rule"])
         every = max(1, int(round(0.5 / (p.shear_rate * s.dt))))
         Ts = []
         t0 = time.perf_counter()

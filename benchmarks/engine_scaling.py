@@ -37,7 +37,7 @@ def case(L, St, phi, warm_strain, rule_steps, strain):
         a = s.copy()
         if not sort:  # back to the original (random) particle order, kept from now on
             a.perm, a.nlist = None, None
-        a.dt = _rule_dt(p)
+        a = engine.restep(a, _rule_dt(p))
         a = engine.advance(a, p, 2)  # (a global rebuild in this ordering)
         t0 = time.perf_counter()
         b = engine.advance(a, p, rule_steps)
@@ -45,7 +45,7 @@ def case(L, St, phi, warm_strain, rule_steps, strain):
         c = s.copy()
         if not sort:
             c.perm, c.nlist = None, None
-        c.dt = p.tau_p / 10.0
+        c = engine.restep(c, p.tau_p / 10.0)
         c = engine.advance(c, p, 1)
         n = max(1, int(round(strain / (p.shear_rate * c.dt))))
         t0 = time.perf_counter()

@@ -33,12 +33,8 @@ def bench_case(St, phi, L, warm, window, repeat):
     runs = {}
     for integrator in ("split", "exact"):
         p = dataclasses.replace(base, tau_p=None, dt=None, integrator=integrator)
-        # the integrator's dt, stretched a little so that the warmed time is a whole number of steps
-        step = max(1, int(round(s.time / p.dt)))
-        p = dataclasses.replace(p, tau_p=None, dt=s.time / step)
-        s0 = s.copy()
-        s0.dt = p.dt
-        s0.step = step
+        s0 = engine.restep(s, p.dt)  # the integrator's dt, stretched to whole steps of the warmed time
+        p = dataclasses.replace(p, tau_p=None, dt=s0.dt)
         s0.nlist = None
         engine.advance(s0.copy(), p, 1)  # compiled
         runs[integrator] = (p, s0)

@@ -23,10 +23,8 @@ from sheardiff.sim import engine
 
 
 def _window(s, p, window):
-    step = int(round(s.time / p.dt))
-    p = dataclasses.replace(p, tau_p=None, dt=s.time / step)  # the warmed time in whole steps
-    s = s.copy()
-    s.dt, s.step = p.dt, step
+    s = engine.restep(s, p.dt)  # the integrator's dt, stretched to whole steps of the warmed time
+    p = dataclasses.replace(p, tau_p=None, dt=s.dt)
     every = max(1, int(round(0.125 / p.dt)))
     n = int(round(window / (every * p.dt))) // 10 * 10
     T, n0 = [], s.n_collisions

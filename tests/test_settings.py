@@ -34,6 +34,16 @@ def test_accuracy_rule_resolves_the_drag_time_and_caps_the_strain():
     assert p.dt == pytest.approx(0.25 / settings.DRAG_STEPS_PER_TAU_P)
 
 
+def test_with_exact_flights_the_step_is_the_sampling_pace():
+    """No splitting to resolve: tau_p / EXACT_STEPS_PER_TAU_P, capped by the strain per step."""
+    assert SimParams(St=1.0, phi=0.1, integrator="exact").dt == pytest.approx(1.0 / settings.EXACT_STEPS_PER_TAU_P)
+    assert SimParams(St=5.0, phi=0.1, integrator="exact").dt == pytest.approx(settings.MAX_STRAIN_PER_STEP)
+    kw = dict(St=1.0, tau_p=1.0, phi=0.1, e=1.0, shear_rate=1.0, T0=0.0)
+    assert settings.time_step(**kw, integrator="exact") > settings.time_step(**kw)
+    with pytest.raises(ParameterError, match="integrator"):
+        settings.time_step(**kw, integrator="verlet")
+
+
 def test_without_drag_the_step_follows_the_collision_time():
     p = SimParams(tau_p=math.inf, shear_rate=0.0, T0=1.0, phi=0.3)
     assert p.dt == pytest.approx(settings.NO_DRAG_STEP_TAU_C * a_priori_tau_c(math.inf, 0.3, 1.0, 0.0, 1.0))

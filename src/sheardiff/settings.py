@@ -198,10 +198,12 @@ def time_step(*, St: float, tau_p: float, phi: float, e: float, shear_rate: floa
     integrator : ``"split"`` or ``"exact"`` (:data:`INTEGRATORS`); with exact flights the accuracy
         rule is the sampling pace :data:`EXACT_STEPS_PER_TAU_P`. [-]
     """
-    if rule not in DT_RULES:
-        from sheardiff.params import ParameterError
+    from sheardiff.params import ParameterError
 
+    if rule not in DT_RULES:
         raise ParameterError(f"dt_rule must be one of {', '.join(DT_RULES)}; got {rule!r}")
+    if integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator must be one of {', '.join(INTEGRATORS)}; got {integrator!r}")
     tau_c = a_priori_tau_c(St, phi, e, shear_rate, T0)
     if rule == "paper":
         from sheardiff import theory

@@ -22,10 +22,8 @@ def _counts(integrator, dt, phi, warm, window, L=48.0):
     s = engine.init(p)
     s = engine.advance(s, p, int(round(warm / p.dt)))
     q = SimParams(St=1.0, phi=phi, L=L, seed=0, integrator=integrator, dt=dt)
-    s0 = s.copy()
-    s0.dt = dt
-    s0.step = int(round(s.time / dt))
-    s1 = engine.advance(s0, q, int(round(window / dt)))
+    s0 = engine.restep(s, dt)
+    s1 = engine.advance(s0, q, int(round(window / s0.dt)))
     return s1.n_collisions - s.n_collisions, s1.n_encounters - s.n_encounters
 
 

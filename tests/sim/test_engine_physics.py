@@ -204,3 +204,25 @@ def test_steady_temperature_in_shear_is_converged_in_dt():
         T, err = _steady_T(factor * dt_rule)
         print(f"dt = {factor * dt_rule:.4f}: T = {T:.3f} +- {err:.3f} (rule dt: {ref:.3f} +- {ref_err:.3f})")
         assert abs(T - ref) < 3.5 * math.hypot(err, ref_err) + 0.01 * ref
+
+
+def test_restep_keeps_the_time_and_the_box_so_a_run_goes_on_without_overlap():
+    """Switching dt mid-run (engine.restep): the time stays step * dt to roundoff, dt moves by at
+    most dt / (2 t), and the box's Lees-Edwards offset is unchanged, so no pair is put in overlap
+    and the run goes on; setting dt alone would jump the time to step * dt_new."""
+    p = SimParams(phi=0.3, St=10.0, L=12.0, T0=1.0, seed=2)
+    s = engine.advance(engine.init(p), p, 37)  # t = 37 * 0.125
+    for dt in (0.03, 0.1, 0.7):
+        r = engine.restep(s, dt)
+        assert r.step * r.dt == pytest.approx(s.time, rel=1e-14) and r.time == pytest.approx(s.time, rel=1e-14)
+        assert abs(r.dt / dt - 1) <= dt / (2 * s.time) + 1e-15
+        assert le_offset(r.step * r.dt * p.shear_rate, p.L) == pytest.approx(le_offset(s.time * p.shear_rate, p.L),
+                                                                              abs=1e-12)
+        r = engine.advance(r, p, 20)
+        assert r.max_overlap < 1e-9
+        assert brute_force_pairs(r.x, p.L, le_offset(r.time * p.shear_rate, p.L), 2.0 - 1e-9) == set()
+    naive = s.copy()
+    naive.dt = 0.03
+    assert abs(naive.step * naive.dt - s.time) > 1.0  # what restep avoids
+    fresh = engine.restep(engine.init(p), 0.05)
+    assert fresh.dt == 0.05 and fresh.step == 0

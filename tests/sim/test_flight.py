@@ -44,11 +44,18 @@ def test_flown_matches_the_exact_propagator_at_every_flight_length():
     assert worst < 1e-12
 
 
-def test_drag_factors_series_and_closed_form_agree_at_the_switch():
-    for tau_p in (0.3, 1.0, 7.0):
-        lo = F.drag_factors(F.SERIES_U * tau_p * (1 - 1e-13), tau_p, 1 / tau_p)
-        hi = F.drag_factors(F.SERIES_U * tau_p * (1 + 1e-13), tau_p, 1 / tau_p)
-        np.testing.assert_allclose(lo, hi, rtol=1e-11)
+def test_drag_factors_series_and_closed_form_agree_at_the_switches():
+    """At both switches (short to long series, series to closed form) the two forms agree, and the
+    series coefficients are those of phi = t - tau_p (1 - E) and psi = tau_p [t (1 + E) - 2 tau_p (1 - E)]."""
+    for u_switch in (F.SHORT_SERIES_U, F.SERIES_U):
+        for tau_p in (0.3, 1.0, 7.0):
+            lo = F.drag_factors(u_switch * tau_p * (1 - 1e-13), tau_p, 1 / tau_p)
+            hi = F.drag_factors(u_switch * tau_p * (1 + 1e-13), tau_p, 1 / tau_p)
+            np.testing.assert_allclose(lo, hi, rtol=1e-11)
+    u = 0.5  # the series summed far from the switch, against the closed form
+    E = math.exp(-u)
+    assert u * u * sum(c * u**k for k, c in enumerate(F.PHI_SERIES)) == pytest.approx(u - (1 - E), rel=1e-10)
+    assert u**3 * sum(c * u**k for k, c in enumerate(F.PSI_SERIES)) == pytest.approx(u * (1 + E) - 2 * (1 - E), rel=1e-9)
 
 
 def test_fly_integrates_the_peculiar_displacement_and_the_excursion_integral():
@@ -114,7 +121,8 @@ def _first_contact_brute(r, g, H, gamma, tau_p, n=4000):
 def _check_contacts(cases):
     found = 0
     for r, g, H, gamma, tau_p in cases:
-        t, _, at = F.pair_contact(*r, *g, H, gamma, tau_p, 1.0 / tau_p)
+        t, _ = F.pair_contact(*r, *g, H, gamma, tau_p, 1.0 / tau_p)
+        at = F.contact_search(*r, *g, H, gamma, tau_p, 1.0 / tau_p)[1] if math.isfinite(t) else False
         tb, gap_min = _first_contact_brute(r, g, H, gamma, tau_p)
         if math.isinf(tb) and gap_min < 1e-6:
             continue  # a graze finer than the scan
@@ -165,7 +173,7 @@ def test_contact_search_without_drag_is_the_straight_line_root():
         r = u * (2 + rng.exponential(0.5))
         g = rng.normal(size=3)
         t_line = contact_time(*r, *g)
-        t, _, _ = F.pair_contact(*r, *g, 1e3, 1.0, math.inf, 0.0)
+        t, _ = F.pair_contact(*r, *g, 1e3, 1.0, math.inf, 0.0)
         if math.isinf(t_line) or t_line > 1e3:
             assert math.isinf(t)
         else:

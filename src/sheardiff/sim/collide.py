@@ -35,8 +35,8 @@ from sheardiff.sim import flight as _flight
 from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, excursion, grow, relist_into, shell_time
 from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
-#: Contact distance ``2a``. [a]
-CONTACT = 2.0
+#: Contact distance ``2a`` (one value for straight lines and exact flights). [a]
+CONTACT = _flight.CONTACT
 #: Largest tolerated overlap ``2a - |r|``. [a]
 OVERLAP_TOL = 1e-9
 #: Exact flights under drag: a pair event farther than this from contact is a re-check, not a
@@ -64,11 +64,7 @@ def contact_time(r1, r2, r3, g1, g2, g3):
     c = r1 * r1 + r2 * r2 + r3 * r3 - CONTACT * CONTACT
     if c <= 0.0:
         return 0.0
-    gg = g1 * g1 + g2 * g2 + g3 * g3
-    disc = b * b - gg * c
-    if disc <= 0.0:
-        return np.inf
-    return c / (-b + math.sqrt(disc))
+    return _flight.line_time(c, b, g1 * g1 + g2 * g2 + g3 * g3)
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -365,7 +361,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 if drag:
                     # only a contact before one of the two current bests matters (cheaper searches)
                     win = ct[a] if ct[a] > ct[b] else ct[b]
-                    t, ov, _at = _flight.pair_contact(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1],
+                    t, ov = _flight.pair_contact(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1],
                                                       va2 - v[b, 2], win if win < h else h, gamma, tau_p, tau_inv)
                 else:
                     t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2], h)
@@ -403,8 +399,9 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     resume = -1  # a particle whose shell event waits for its row to be entered after a growth
     while True:  # outer loop: runs again only after the neighbour list had to grow
         nbr = nl.nbr
-        lb_t = np.empty(nbr.shape[1])  # exact flights: contact lower bounds of one row, and whose
-        lb_k = np.empty(nbr.shape[1], dtype=np.int64)
+        m_lb = nbr.shape[1] if drag else 0  # exact flights: contact lower bounds of one row, and whose
+        lb_t = np.empty(m_lb)
+        lb_k = np.empty(m_lb, dtype=np.int64)
         grown = -1
         grown_m = 0
         while True:
@@ -611,7 +608,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                                                                      tau_p, tau_inv)
                     r1, r2, r3, k2 = min_image(ya0 - yb0, ya1 - yb1, ya2 - yb2, delta0 + shiftL * t0, L)
                     win = (best if best < h else h) - t0  # only a contact before the best matters
-                    tp, ov, _at = _flight.pair_contact(r1, r2, r3, wa0 - wb0 - k2 * shiftL, wa1 - wb1, wa2 - wb2,
+                    tp, ov = _flight.pair_contact(r1, r2, r3, wa0 - wb0 - k2 * shiftL, wa1 - wb1, wa2 - wb2,
                                                        win if win > 0.0 else 0.0, gamma, tau_p, tau_inv)
                     if ov > ovmax:
                         ovmax = ov

@@ -203,7 +203,7 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
     gamma = float(params.shear_rate)
     geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma, params.shell_width)
     tau_p = float(params.tau_p)
-    exact = params.integrator == "exact" and not math.isinf(tau_p)
+    exact = params.integrator == "exact"  # (without drag both integrators fly straight: the kernel checks)
     return KernelConfig(L=float(params.L), gamma=gamma, e=float(params.e),
                         tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
                         decay_half=1.0 if exact else kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
@@ -325,6 +325,27 @@ def advance_sampled(state: State, params: SimParams, n_samples: int, steps_per_s
                              collisions=snap.collisions[k], n_tc_elastic=int(snap.n_tc_elastic[k]),
                              n_encounters=int(snap.n_encounters[k])))
     return final, samples
+
+
+def restep(state: State, dt: float) -> State:
+    """A copy of ``state`` that goes on with a time step close to ``dt`` (a rule or an integrator
+    switched mid-run). [1/gamma]
+
+    A state's time is ``step * dt`` (:func:`advance`; the Lees-Edwards offset of a step follows from
+    it), so changing ``dt`` alone would move the box's offset under the particles; here ``dt`` is
+    stretched so that the state's time is a whole number of steps (``|dt' / dt - 1| <= dt / (2 t)``
+    once ``t >= dt``). A state at ``t = 0`` takes ``dt`` as it is.
+    """
+    if not (math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a finite number > 0; got {dt}")
+    s = state.copy()
+    if state.time == 0.0:
+        s.dt, s.step = float(dt), 0
+        return s
+    s.step = max(1, int(round(state.time / dt)))
+    s.dt = state.time / s.step
+    s.time = s.step * s.dt
+    return s
 
 
 def make_state(x, v, dt: float) -> State:

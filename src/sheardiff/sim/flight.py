@@ -27,7 +27,8 @@ moves the pair there. The bend of a window that ends at the straight-line contac
 the gap, so the gap converges quadratically; the pair is declared at contact when the gap is below
 :data:`GAP_TOL` and it approaches (the rest of the gap is then closed on the straight line, whose
 bend there is below roundoff). Sequences that do not converge in :data:`MAX_ADVANCES` (grazing
-pairs) return the time reached, a lower bound, flagged as not at contact.
+pairs) return the time reached, a lower bound, flagged as not at contact; the drift, which sees only
+the time, re-checks an event by the pair's distance (:data:`.collide.RECHECK_GAP`).
 
 Shell event (:func:`shell_time`): the first time the straight excursion reaches ``delta - B`` is
 never later than the true ``|e(t)| = delta``; an early re-listing is harmless (the list only needs
@@ -43,6 +44,7 @@ import numpy as np
 from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
+from sheardiff.sim.nlist import shell_root
 
 #: Contact distance ``2a``. [a]
 CONTACT = 2.0
@@ -54,6 +56,22 @@ MAX_ADVANCES = 64
 SERIES_U = 0.125
 #: Below this ``u`` a shorter series suffices (the flights inside a step at St >= 5). [-]
 SHORT_SERIES_U = 0.02
+#: Series coefficients: ``phi / tau_p = u^2 sum_k PHI_SERIES[k] u^k`` (``(-1)^n / n!``, n = 2..12) and
+#: ``psi / tau_p^2 = u^3 sum_k PSI_SERIES[k] u^k`` (``(-1)^(n-1) (n - 2) / n!``, n = 3..12); the
+#: truncation is below 1e-14 relative at ``SERIES_U``, and at ``SHORT_SERIES_U`` with the terms to
+#: ``u^8`` (``SHORT_TERMS``). [-]
+PHI_SERIES = np.array([(-1.0) ** n / math.factorial(n) for n in range(2, 13)])
+PSI_SERIES = np.array([(-1.0) ** (n - 1) * (n - 2) / math.factorial(n) for n in range(3, 13)])
+SHORT_TERMS = (7, 6)
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _horner(coef, n, u):
+    """``sum_{k < n} coef[k] u^k`` by Horner's rule."""
+    p = coef[n - 1]
+    for k in range(n - 2, -1, -1):
+        p = coef[k] + u * p
+    return p
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -64,30 +82,12 @@ def drag_factors(h, tau_p, tau_inv):
     if tau_inv == 0.0:
         return h, 1.0, 0.0, 0.0
     u = h * tau_inv
-    if u < SHORT_SERIES_U:
-        # the series to u^8 (truncation below 1e-16 relative at u = SHORT_SERIES_U)
-        p = u * u * (0.5 + u * (-1.0 / 6.0 + u * (1.0 / 24.0 + u * (-1.0 / 120.0 + u * (1.0 / 720.0 + u * (
-            -1.0 / 5040.0 + u * (1.0 / 40320.0)))))))
-        w = u * u * u * (1.0 / 6.0 + u * (-2.0 / 24.0 + u * (3.0 / 120.0 + u * (-4.0 / 720.0 + u * (
-            5.0 / 5040.0 + u * (-6.0 / 40320.0))))))
-        phi = tau_p * p
-        psi = tau_p * tau_p * w
+    if u < SERIES_U:
+        n_phi, n_psi = (SHORT_TERMS[0], SHORT_TERMS[1]) if u < SHORT_SERIES_U else (PHI_SERIES.size, PSI_SERIES.size)
+        phi = tau_p * u * u * _horner(PHI_SERIES, n_phi, u)
+        psi = tau_p * tau_p * u * u * u * _horner(PSI_SERIES, n_psi, u)
         s = h - phi
         return s, 1.0 - s * tau_inv, phi, psi
-    if u < SERIES_U:
-        # phi/tau_p = sum_{n>=2} (-u)^n / n!,  psi/tau_p^2 = sum_{n>=3} (-1)^(n-1) (n-2) u^n / n!
-        # Horner forms of the series to u^12 (truncation below 1e-14 relative at u = SERIES_U)
-        p = u * u * (0.5 + u * (-1.0 / 6.0 + u * (1.0 / 24.0 + u * (-1.0 / 120.0 + u * (1.0 / 720.0 + u * (
-            -1.0 / 5040.0 + u * (1.0 / 40320.0 + u * (-1.0 / 362880.0 + u * (1.0 / 3628800.0 + u * (
-                -1.0 / 39916800.0 + u * (1.0 / 479001600.0)))))))))))
-        w = u * u * u * (1.0 / 6.0 + u * (-2.0 / 24.0 + u * (3.0 / 120.0 + u * (-4.0 / 720.0 + u * (
-            5.0 / 5040.0 + u * (-6.0 / 40320.0 + u * (7.0 / 362880.0 + u * (-8.0 / 3628800.0 + u * (
-                9.0 / 39916800.0 + u * (-10.0 / 479001600.0))))))))))
-        phi = tau_p * p
-        psi = tau_p * tau_p * w
-        s = h - phi
-        E = 1.0 - s * tau_inv
-        return s, E, phi, psi
     one_m_E = -math.expm1(-u)
     E = 1.0 - one_m_E
     s = tau_p * one_m_E
@@ -144,15 +144,25 @@ def bend_coefficients(c1, c2, c3, gamma, tau_inv):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _line_time(c, b, gg):
+def line_time(c, b, gg):
     """First ``t >= 0`` with ``|r + g t|^2 = R^2`` from outside (``c = r^2 - R^2 > 0``, ``b = r.g``,
-    ``gg = g^2``); ``inf`` if the line does not reach the sphere. [time]"""
+    ``gg = g^2``); ``inf`` if the line does not reach the sphere. Stable root ``c / (-b +
+    sqrt(b^2 - g^2 c))``. [time]"""
     if b >= 0.0:
         return np.inf
     disc = b * b - gg * c
     if disc <= 0.0:
         return np.inf
     return c / (-b + math.sqrt(disc))
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _bend_window(alpha, beta, b):
+    """The longest ``t`` with ``alpha t^2 <= b`` and ``beta t^3 <= b``: below it the bend bound is at
+    most ``2 b``. [time]"""
+    t1 = math.sqrt(b / alpha) if alpha > 0.0 else np.inf
+    t2 = (b / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
+    return t1 if t1 < t2 else t2
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -165,12 +175,7 @@ def _bend_reach(alpha, beta, d, gn):
     t_gn = 0.0
     if gn > 0.0:
         t_gn = 2.0 * gn / (alpha + math.sqrt(alpha * alpha + 4.0 * beta * gn))
-    t_d = 0.0
-    if d > 0.0:
-        # alpha t^2 + beta t^3 = d has its root above min(sqrt(d / (2 alpha)), (d / (2 beta))^(1/3))
-        t1 = math.sqrt(0.5 * d / alpha) if alpha > 0.0 else np.inf
-        t2 = (0.5 * d / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
-        t_d = t1 if t1 < t2 else t2
+    t_d = _bend_window(alpha, beta, 0.5 * d) if d > 0.0 else 0.0  # alpha t^2 + beta t^3 = d lies above it
     return t_gn if t_gn > t_d else t_d
 
 
@@ -189,7 +194,7 @@ def contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
         alpha, beta = bend_coefficients(g1 - gamma * r2, g2, g3, gamma, tau_inv)
         if d <= GAP_TOL and b < 0.0:
             # at contact: the last bit on the straight line when its bend is below roundoff
-            line = _line_time(rr - CONTACT * CONTACT, b, gg) if d > 0.0 else 0.0
+            line = line_time(rr - CONTACT * CONTACT, b, gg) if d > 0.0 else 0.0
             if line < H - t and line * line * (alpha + beta * line) < 1e-6 * GAP_TOL:
                 t += line
             return t, True
@@ -207,17 +212,15 @@ def contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
                 return np.inf, False  # tangent at contact: no contact resolvable here
         else:
             W = S
-            line = _line_time(rr - CONTACT * CONTACT, b, gg)
+            line = line_time(rr - CONTACT * CONTACT, b, gg)
             if line < W:
                 W = line
             bend = W * W * (alpha + beta * W)
-            if bend > 0.5 * d:  # window too long for the gap: the one whose bend is at most d/2
-                W1 = math.sqrt(0.5 * d / alpha) if alpha > 0.0 else np.inf
-                W2 = (0.5 * d / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
-                W = 0.7 * min(W1, W2)
+            if bend > 0.5 * d:  # window too long for the gap: one whose bend is below d/2
+                W = 0.7 * _bend_window(alpha, beta, 0.5 * d)
                 bend = W * W * (alpha + beta * W)
             R = CONTACT + bend
-            s = _line_time(rr - R * R, b, gg)
+            s = line_time(rr - R * R, b, gg)
             if s < W:
                 step = s
             elif W >= S:
@@ -227,28 +230,6 @@ def contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
         r1, r2, r3, g1, g2, g3 = flown(r1, r2, r3, g1, g2, g3, step, gamma, tau_p, tau_inv)
         t += step
     return t, False
-
-
-@njit(inline="always", **JIT_FLAGS)
-def pair_contact(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
-    """``(t, overlap, at_contact)`` of a pair in exact flight: its first contact within ``H`` (``inf``
-    if none; see :func:`contact_search`) and its overlap ``2a - |r|`` now (0 when apart). [time, a, -]
-
-    Cheap necessary test first: a contact within ``H`` needs the straight line to reach the sphere
-    inflated by the bend bound of the whole window.
-    """
-    rr = r1 * r1 + r2 * r2 + r3 * r3
-    ov = 0.0
-    if rr < CONTACT * CONTACT:
-        ov = CONTACT - math.sqrt(rr)
-    alpha, beta = bend_coefficients(g1 - gamma * r2, g2, g3, gamma, tau_inv)
-    R = CONTACT + H * H * (alpha + beta * H)
-    c = rr - R * R
-    b = r1 * g1 + r2 * g2 + r3 * g3
-    if c > 0.0 and (b >= 0.0 or c + 2.0 * b * H > 0.0):
-        return np.inf, ov, False
-    t, at = contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv)
-    return t, ov, at
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -270,10 +251,8 @@ def contact_lower_bound(r1, r2, r3, g1, g2, g3, W, pos_err, vel_err, gamma, tau_
     ``pos_err + vel_err W + alpha' W^2 + beta' W^3`` (``alpha', beta'`` of the guess's peculiar
     velocity widened by the errors).
     """
-    c1 = abs(g1 - gamma * r2) + vel_err + gamma * pos_err
-    a2 = abs(g2) + vel_err
-    alpha = 0.5 * tau_inv * (c1 + a2 + abs(g3) + vel_err)
-    beta = (gamma * tau_inv / 6.0) * a2
+    alpha, beta = bend_coefficients(abs(g1 - gamma * r2) + vel_err + gamma * pos_err, abs(g2) + vel_err,
+                                    abs(g3) + vel_err, gamma, tau_inv)
     R = CONTACT + pos_err + W * (vel_err + W * (alpha + beta * W))
     rr = r1 * r1 + r2 * r2 + r3 * r3
     c = rr - R * R
@@ -292,8 +271,26 @@ def contact_lower_bound(r1, r2, r3, g1, g2, g3, W, pos_err, vel_err, gamma, tau_
         return t if t < W else np.inf
     if b >= 0.0 or c + 2.0 * b * W > 0.0:
         return np.inf
-    t = _line_time(c, b, g1 * g1 + g2 * g2 + g3 * g3)
+    t = line_time(c, b, g1 * g1 + g2 * g2 + g3 * g3)
     return t if t < W else np.inf
+
+
+@njit(inline="always", **JIT_FLAGS)
+def pair_contact(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv):
+    """``(t, overlap)`` of a pair in exact flight: its first contact within ``H`` (``inf`` if none;
+    :func:`contact_search`, whose time may be a lower bound short of contact after
+    :data:`MAX_ADVANCES`: the drift then re-checks) and its overlap ``2a - |r|`` now (0 when apart).
+    [time, a]
+
+    Cheap necessary test first (:func:`contact_lower_bound` with an exact state): a contact within
+    ``H`` needs the straight line to reach the sphere inflated by the window's bend bound, or for a
+    receding pair the bend to catch up with its separation.
+    """
+    rr = r1 * r1 + r2 * r2 + r3 * r3
+    ov = CONTACT - math.sqrt(rr) if rr < CONTACT * CONTACT else 0.0
+    if contact_lower_bound(r1, r2, r3, g1, g2, g3, H, 0.0, 0.0, gamma, tau_inv) == np.inf:
+        return np.inf, ov
+    return contact_search(r1, r2, r3, g1, g2, g3, H, gamma, tau_p, tau_inv)[0], ov
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -309,20 +306,9 @@ def shell_time(e1, e2, e3, w1, w2, w3, C1, C2, C3, delta_shell, S, gamma, tau_in
     W = S
     bend = W * W * (alpha + beta * W)
     if bend > 0.5 * delta_shell:
-        W1 = math.sqrt(0.5 * delta_shell / alpha) if alpha > 0.0 else np.inf
-        W2 = (0.5 * delta_shell / beta) ** (1.0 / 3.0) if beta > 0.0 else np.inf
-        W = 0.7 * min(W1, W2)
+        W = 0.7 * _bend_window(alpha, beta, 0.5 * delta_shell)
         bend = W * W * (alpha + beta * W)
-    R = delta_shell - bend
-    c = e1 * e1 + e2 * e2 + e3 * e3 - R * R
-    if c >= 0.0:
-        return 0.0
-    a = w1 * w1 + w2 * w2 + w3 * w3
-    t = np.inf
-    if a > 0.0:
-        b = e1 * w1 + e2 * w2 + e3 * w3
-        sq = math.sqrt(b * b - a * c)
-        t = -c / (b + sq) if b > 0.0 else (sq - b) / a
+    t = shell_root(e1, e2, e3, w1, w2, w3, delta_shell - bend)
     if t < W:
         return t
     if W >= S:
