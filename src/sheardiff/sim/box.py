@@ -57,37 +57,58 @@ def min_image(r1, r2, r3, delta, L):
 
 
 @njit(inline="always", **JIT_FLAGS)
+def wrap_point(x1, x2, x3, v1, delta, L, gamma):
+    """Wrap one point into ``[0, L)^3`` (Lees-Edwards in x2, periodic in x1, x3); returns the new
+    ``(x1, x2, x3, v1)`` (a crossing of x2 shifts x1 by the offset and v1 by ``gamma L``). [a, gamma a]
+
+    Scalars in and out: a helper of the engine's per-particle loops that took the arrays would pay
+    reference counts on them at every call (measured: ~30 ns per particle, ten times the wrap).
+
+    x1, x2, x3 : position. [a]
+    v1 : lab-frame velocity along x1. [gamma a]
+    delta : Lees-Edwards offset at the current time. [a]
+    L : box side. [a]
+    gamma : shear rate. [1/time]
+    """
+    while x2 >= L:
+        x2 -= L
+        x1 -= delta
+        v1 -= gamma * L
+    while x2 < 0.0:
+        if x2 + L >= L:  # within an ulp below 0: put it on the face x2 = 0 of its own image
+            x2 = 0.0
+            break
+        x2 += L
+        x1 += delta
+        v1 += gamma * L
+    if x1 < 0.0 or x1 >= L:  # (the division is the cost of a wrap: skip it inside)
+        x1 -= math.floor(x1 / L) * L
+        if x1 >= L:  # roundoff of a value just below 0
+            x1 -= L
+    if x3 < 0.0 or x3 >= L:
+        x3 -= math.floor(x3 / L) * L
+        if x3 >= L:
+            x3 -= L
+    return x1, x2, x3, v1
+
+
+@njit(**JIT_FLAGS)
 def wrap_particle(x, v, i, delta, L, gamma):
-    """Wrap particle ``i`` into ``[0, L)^3`` in place (Lees-Edwards in x2, periodic in x1, x3).
+    """Wrap particle ``i`` into ``[0, L)^3`` in place (:func:`wrap_point`).
 
     x, v : positions [a] and lab-frame velocities [gamma a], shape (N, 3), modified in place.
     delta : Lees-Edwards offset at the current time. [a]
     L : box side. [a]
     gamma : shear rate. [1/time]
     """
-    while x[i, 1] >= L:
-        x[i, 1] -= L
-        x[i, 0] -= delta
-        v[i, 0] -= gamma * L
-    while x[i, 1] < 0.0:
-        if x[i, 1] + L >= L:  # within an ulp below 0: put it on the face x2 = 0 of its own image
-            x[i, 1] = 0.0
-            break
-        x[i, 1] += L
-        x[i, 0] += delta
-        v[i, 0] += gamma * L
-    for d in (0, 2):
-        if x[i, d] < 0.0 or x[i, d] >= L:  # (the division is the cost of a wrap: skip it inside)
-            x[i, d] -= math.floor(x[i, d] / L) * L
-            if x[i, d] >= L:  # roundoff of a value just below 0
-                x[i, d] -= L
+    x[i, 0], x[i, 1], x[i, 2], v[i, 0] = wrap_point(x[i, 0], x[i, 1], x[i, 2], v[i, 0], delta, L, gamma)
 
 
 @njit(**JIT_FLAGS)
 def wrap_all(x, v, delta, L, gamma):
-    """Wrap every particle into ``[0, L)^3`` in place (see :func:`wrap_particle`)."""
+    """Wrap every particle into ``[0, L)^3`` in place (see :func:`wrap_point`)."""
     for i in range(x.shape[0]):
-        wrap_particle(x, v, i, delta, L, gamma)
+        x[i, 0], x[i, 1], x[i, 2], v[i, 0] = wrap_point(x[i, 0], x[i, 1], x[i, 2], v[i, 0], delta, L, gamma)
 
 
 def min_image_array(r, delta, L):

@@ -32,7 +32,7 @@ from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
 from sheardiff.sim import flight as _flight
-from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, excursion, grow, relist_into, shell_time
+from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, excursion_of, grow, relist_into, shell_root
 from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
 #: Contact distance ``2a`` (one value for straight lines and exact flights). [a]
@@ -146,98 +146,71 @@ def new_calendar(N):
                     np.arange(N), np.arange(N))
 
 
-@njit(inline="always", **JIT_FLAGS)
-def _hole_down(ct, heap, pos, k, ti, n):
-    """Slot where a key ``ti`` placed in the hole at slot ``k`` of the heap ``heap[:n]`` settles,
-    moving the smaller children up into the hole (the caller writes the entry there)."""
-    while True:
-        c = 2 * k + 1
-        if c >= n:
-            break
-        if c + 1 < n and ct[heap[c + 1]] < ct[heap[c]]:
-            c += 1
-        j = heap[c]
-        if ct[j] >= ti:
-            break
-        heap[k] = j
-        pos[j] = k
-        k = c
-    return k
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _hole_up(ct, heap, pos, k, ti):
-    """As :func:`_hole_down`, towards the root: the larger parents move down into the hole."""
-    while k > 0:
-        up = (k - 1) >> 1
-        j = heap[up]
-        if ct[j] <= ti:
-            break
-        heap[k] = j
-        pos[j] = k
-        k = up
-    return k
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _sift_down(ct, heap, pos, k, n):
-    """Move the entry at slot ``k`` of the heap ``heap[:n]`` (keys ``ct``) down to its place."""
-    i = heap[k]
-    k = _hole_down(ct, heap, pos, k, ct[i], n)
-    heap[k] = i
-    pos[i] = k
-
-
 @njit(**JIT_FLAGS)
 def calendar_heapify(ct, heap, pos, n):
-    """Order the particles ``heap[:n]`` (their ``pos`` set) into a heap by ``ct`` (Floyd, O(n))."""
-    for k in range(n // 2 - 1, -1, -1):
-        _sift_down(ct, heap, pos, k, n)
+    """Order the particles ``heap[:n]`` (their ``pos`` set) into a heap by ``ct`` (Floyd, O(n)).
+
+    The sift-down is written out here, as the heap updates are in :func:`drift`: a helper taking
+    the arrays would pay their reference counts at every call (see :func:`.box.wrap_point`)."""
+    for k0 in range(n // 2 - 1, -1, -1):
+        i = heap[k0]
+        ti = ct[i]
+        k = k0
+        while True:  # the smaller children move up into the hole
+            c = 2 * k + 1
+            if c >= n:
+                break
+            if c + 1 < n and ct[heap[c + 1]] < ct[heap[c]]:
+                c += 1
+            j = heap[c]
+            if ct[j] >= ti:
+                break
+            heap[k] = j
+            pos[j] = k
+            k = c
+        heap[k] = i
+        pos[i] = k
 
 
 # ---------------------------------------------------------------- drift with events
 @njit(inline="always", **JIT_FLAGS)
-def _advance_to(x, v, disp, pref, q, tl, i, t, gamma, drag, tau_p, tau_inv):
-    """Fly particle ``i`` from its local time to ``t``: straight (:func:`_fly`), or with ``drag`` the
-    exact flight under drag in shear (:func:`.flight.fly`); accumulate ``P = int C dt`` exactly.
+def _flight_of(x1, x2, x3, v1, v2, v3, P1, P2, P3, R2, q, h, gamma, drag, tau_p, tau_inv):
+    """One particle's flight by ``h >= 0``: straight (:func:`_straight`), or with ``drag`` the exact
+    flight under drag in shear (:func:`.flight.fly_point`); returns the new ``(x, v, P, q)``
+    (scalars in and out: the engine's hot loops load and store the rows themselves, see
+    :func:`.box.wrap_point`)."""
+    if drag:
+        return _flight.fly_point(x1, x2, x3, v1, v2, v3, P1, P2, P3, R2, q, h, gamma, tau_p, tau_inv)
+    x1, x2, x3, P1, P2, P3, q = _straight(x1, x2, x3, v1, v2, v3, P1, P2, P3, R2, q, h, gamma)
+    return x1, x2, x3, v1, v2, v3, P1, P2, P3, q
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _shell_event_time(x2, v1, v2, v3, P1, P2, P3, R1, R2, R3, q, gamma, delta_shell, drag, S, tau_inv):
+    """Time from a particle's local time to its shell event (its row's values, as
+    :func:`.nlist.excursion_of` takes them): the exact root in straight flight
+    (:func:`.nlist.shell_root`), a never-late time within ``S`` in exact flight under drag
+    (:func:`.flight.shell_time`). [time]"""
+    e1, e2, e3, w1, w2, w3 = excursion_of(x2, v1, v2, v3, P1, P2, P3, R1, R2, R3, q, gamma)
+    if not drag:
+        return shell_root(e1, e2, e3, w1, w2, w3, delta_shell)
+    return _flight.shell_time(e1, e2, e3, w1, w2, w3, v1 - gamma * x2, v2, v3, delta_shell, S, gamma, tau_inv)
+
+
+@njit(inline="always", **JIT_FLAGS)
+def _straight(x1, x2, x3, v1, v2, v3, P1, P2, P3, R2, q, h, gamma):
+    """Straight flight by ``h >= 0``; returns the new ``(x, P, q)`` (``h = 0`` adds exact zeros).
 
     ``int C1 dt = v1 dtau - gamma x2_mid dtau`` over a straight segment; ``q`` accumulates
     ``int (P2 - P2_ref) dt`` (exact trapezoid, P2 is linear) for the excursion ``e_i`` (:mod:`.nlist`).
     """
-    h = t - tl[i]
-    if h > 0.0:
-        if drag:
-            _flight.fly(x, v, disp, pref, q, i, h, gamma, tau_p, tau_inv)
-        else:
-            _fly(x, v, disp, pref, q, i, h, gamma)
-        tl[i] = t
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _shell_event_time(x, v, disp, pref, q, i, gamma, delta_shell, drag, S, tau_inv):
-    """Time from ``i``'s local time to its shell event: the exact root in straight flight
-    (:func:`.nlist.shell_time`), a never-late time within ``S`` in exact flight under drag
-    (:func:`.flight.shell_time`). [time]"""
-    if not drag:
-        return shell_time(x, v, disp, pref, q, i, gamma, delta_shell)
-    e1, e2, e3, w1, w2, w3 = excursion(x, v, disp, pref, q, i, gamma)
-    return _flight.shell_time(e1, e2, e3, w1, w2, w3, v[i, 0] - gamma * x[i, 1], v[i, 1], v[i, 2],
-                              delta_shell, S, gamma, tau_inv)
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _fly(x, v, disp, pref, q, i, h, gamma):
-    """:func:`_advance_to` by ``h >= 0`` without the local-time book-keeping (``h = 0`` adds exact
-    zeros)."""
-    x2mid = x[i, 1] + 0.5 * v[i, 1] * h
-    dp2_before = disp[i, 1] - pref[i, 1]
-    disp[i, 0] += (v[i, 0] - gamma * x2mid) * h
-    disp[i, 1] += v[i, 1] * h
-    disp[i, 2] += v[i, 2] * h
-    q[i] += 0.5 * (dp2_before + disp[i, 1] - pref[i, 1]) * h
-    x[i, 0] += v[i, 0] * h
-    x[i, 1] += v[i, 1] * h
-    x[i, 2] += v[i, 2] * h
+    x2mid = x2 + 0.5 * v2 * h
+    dp2_before = P2 - R2
+    P1 += (v1 - gamma * x2mid) * h
+    P2 += v2 * h
+    P3 += v3 * h
+    q += 0.5 * (dp2_before + P2 - R2) * h
+    return x1 + v1 * h, x2 + v2 * h, x3 + v3 * h, P1, P2, P3, q
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -345,7 +318,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     ovmax = acc.max_overlap[0]
     shiftL = gamma * L
     for a in range(N):
-        ct[a] = _shell_event_time(x, v, disp, pref, q, a, gamma, delta_shell, drag, h, tau_inv)
+        ct[a] = _shell_event_time(x[a, 1], v[a, 0], v[a, 1], v[a, 2], disp[a, 0], disp[a, 1], disp[a, 2],
+                                  pref[a, 0], pref[a, 1], pref[a, 2], q[a], gamma, delta_shell, drag, h, tau_inv)
         partner[a] = SHELL_EVENT
     for a in range(N):
         xa0 = x[a, 0]
@@ -421,7 +395,12 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 b = partner[a]
                 u0 = a
                 if b == SHELL_EVENT:
-                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma, drag, tau_p, tau_inv)
+                    hf = t - tl[a]
+                    if hf > 0.0:
+                        (x[a, 0], x[a, 1], x[a, 2], v[a, 0], v[a, 1], v[a, 2], disp[a, 0], disp[a, 1], disp[a, 2],
+                         q[a]) = _flight_of(x[a, 0], x[a, 1], x[a, 2], v[a, 0], v[a, 1], v[a, 2], disp[a, 0], disp[a, 1],
+                                            disp[a, 2], pref[a, 1], q[a], hf, gamma, drag, tau_p, tau_inv)
+                        tl[a] = t
                     count[a] += 1
                     n_shell[0] += 1
                     n_events += 1
@@ -435,8 +414,19 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         grown_m = -m - 1
                         break
                 elif pcount[a] == count[b]:  # (else the partner changed since the prediction: re-predict a)
-                    _advance_to(x, v, disp, pref, q, tl, a, t, gamma, drag, tau_p, tau_inv)
-                    _advance_to(x, v, disp, pref, q, tl, b, t, gamma, drag, tau_p, tau_inv)
+                    # both flown to the event (the rows loaded and stored here: see _flight_of)
+                    hf = t - tl[a]
+                    if hf > 0.0:
+                        (x[a, 0], x[a, 1], x[a, 2], v[a, 0], v[a, 1], v[a, 2], disp[a, 0], disp[a, 1], disp[a, 2],
+                         q[a]) = _flight_of(x[a, 0], x[a, 1], x[a, 2], v[a, 0], v[a, 1], v[a, 2], disp[a, 0], disp[a, 1],
+                                            disp[a, 2], pref[a, 1], q[a], hf, gamma, drag, tau_p, tau_inv)
+                        tl[a] = t
+                    hf = t - tl[b]
+                    if hf > 0.0:
+                        (x[b, 0], x[b, 1], x[b, 2], v[b, 0], v[b, 1], v[b, 2], disp[b, 0], disp[b, 1], disp[b, 2],
+                         q[b]) = _flight_of(x[b, 0], x[b, 1], x[b, 2], v[b, 0], v[b, 1], v[b, 2], disp[b, 0], disp[b, 1],
+                                            disp[b, 2], pref[b, 1], q[b], hf, gamma, drag, tau_p, tau_inv)
+                        tl[b] = t
                     r1, r2, r3, k2 = min_image(x[a, 0] - x[b, 0], x[a, 1] - x[b, 1], x[a, 2] - x[b, 2],
                                                delta0 + shiftL * t, L)
                     dist = math.sqrt(r1 * r1 + r2 * r2 + r3 * r3)
@@ -556,7 +546,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 vi0 = v[i, 0]
                 vi1 = v[i, 1]
                 vi2 = v[i, 2]
-                best = ti + _shell_event_time(x, v, disp, pref, q, i, gamma, delta_shell, drag, h - ti, tau_inv)
+                best = ti + _shell_event_time(xi1, vi0, vi1, vi2, disp[i, 0], disp[i, 1], disp[i, 2], pref[i, 0],
+                                              pref[i, 1], pref[i, 2], q[i], gamma, delta_shell, drag, h - ti, tau_inv)
                 who = SHELL_EVENT
                 # exact flights: pass 1 bounds every neighbour's contact from below on straight guesses
                 # (no flight), pass 2 searches exactly in the order of the bounds until the next bound
@@ -654,11 +645,31 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         continue
                     i = heap[n_heap]
                     ti = ct[i]
-                # move particle i (time ti) from slot kk to its place in the heap
+                # move particle i (time ti) from slot kk to its place in the heap: the larger
+                # parents move down into the hole, or the smaller children up (written out, as in
+                # calendar_heapify)
                 if kk > 0 and ct[heap[(kk - 1) >> 1]] > ti:
-                    kk = _hole_up(ct, heap, pos, kk, ti)
+                    while kk > 0:
+                        up = (kk - 1) >> 1
+                        j = heap[up]
+                        if ct[j] <= ti:
+                            break
+                        heap[kk] = j
+                        pos[j] = kk
+                        kk = up
                 else:
-                    kk = _hole_down(ct, heap, pos, kk, ti, n_heap)
+                    while True:
+                        c = 2 * kk + 1
+                        if c >= n_heap:
+                            break
+                        if c + 1 < n_heap and ct[heap[c + 1]] < ct[heap[c]]:
+                            c += 1
+                        j = heap[c]
+                        if ct[j] >= ti:
+                            break
+                        heap[kk] = j
+                        pos[j] = kk
+                        kk = c
                 heap[kk] = i
                 pos[i] = kk
         if grown < 0:
@@ -672,10 +683,9 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
             need = capacity_needed(nn, grown, cand, grown_m)
         resume = grown
     for i in range(N):
-        if drag:
-            _flight.fly(x, v, disp, pref, q, i, h - tl[i], gamma, tau_p, tau_inv)
-        else:
-            _fly(x, v, disp, pref, q, i, h - tl[i], gamma)
+        (x[i, 0], x[i, 1], x[i, 2], v[i, 0], v[i, 1], v[i, 2], disp[i, 0], disp[i, 1], disp[i, 2],
+         q[i]) = _flight_of(x[i, 0], x[i, 1], x[i, 2], v[i, 0], v[i, 1], v[i, 2], disp[i, 0], disp[i, 1], disp[i, 2],
+                            pref[i, 1], q[i], h - tl[i], gamma, drag, tau_p, tau_inv)
     tl[:] = 0.0
     acc.max_overlap[0] = ovmax
     if ovmax > OVERLAP_TOL:

@@ -56,12 +56,11 @@ def propagate_exact(x, v, t, tau_p, gamma):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def kick_particle(x, v, i, gamma, decay):
-    """:func:`half_kick` of particle ``i`` alone (callers skip it when ``decay == 1``)."""
-    u1 = gamma * x[i, 1]
-    v[i, 0] = u1 + (v[i, 0] - u1) * decay
-    v[i, 1] = v[i, 1] * decay
-    v[i, 2] = v[i, 2] * decay
+def kicked(v1, v2, v3, x2, gamma, decay):
+    """Velocity after a drag kick at fixed position (:func:`half_kick` of one particle, scalars in
+    and out): ``C <- C * decay`` about the fluid velocity ``gamma x2 e1``. [gamma a]"""
+    u1 = gamma * x2
+    return u1 + (v1 - u1) * decay, v2 * decay, v3 * decay
 
 
 @njit(**JIT_FLAGS)
@@ -78,7 +77,7 @@ def half_kick(x, v, gamma, decay):
     if decay == 1.0:
         return
     for i in range(x.shape[0]):
-        kick_particle(x, v, i, gamma, decay)
+        v[i, 0], v[i, 1], v[i, 2] = kicked(v[i, 0], v[i, 1], v[i, 2], x[i, 1], gamma, decay)
 
 
 def kick_decay(h, tau_p):

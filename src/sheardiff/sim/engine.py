@@ -47,9 +47,9 @@ from sheardiff._jit import JIT_FLAGS
 from sheardiff.params import SimParams
 from sheardiff.sim import nlist as _nl
 from sheardiff.sim import seed as _seed
-from sheardiff.sim.box import le_offset, wrap_all, wrap_particle
+from sheardiff.sim.box import le_offset, wrap_all, wrap_point
 from sheardiff.sim.collide import OVERLAP_TOL, drift, new_calendar
-from sheardiff.sim.drag import half_kick, kick_decay, kick_particle
+from sheardiff.sim.drag import half_kick, kick_decay, kicked
 from sheardiff.sim.nlist import rebuild, sort_order
 from sheardiff.sim.records import Accumulators, EngineFlag, KernelConfig, Particles, Snapshots, new_log, new_snapshots
 from sheardiff.state import State
@@ -94,15 +94,23 @@ def _global_rebuild(p, nl, cfg, acc, t):
 @njit(**JIT_FLAGS)
 def _close_step(x, v, delta_end, L, gamma, decay_half, prepare):
     """End a step and, with ``prepare``, begin the next, in one pass over the particles: wrap into
-    the box (:func:`.box.wrap_particle`, offset ``delta_end``), the closing half kick and, with
-    ``prepare``, the opening half kick of the next step."""
+    the box (:func:`.box.wrap_point`, offset ``delta_end``), the closing half kick and, with
+    ``prepare``, the opening half kick of the next step (scalar helpers: see :func:`.box.wrap_point`)."""
     kick = decay_half != 1.0
     for i in range(x.shape[0]):
-        wrap_particle(x, v, i, delta_end, L, gamma)
+        x1, x2, x3, v1 = wrap_point(x[i, 0], x[i, 1], x[i, 2], v[i, 0], delta_end, L, gamma)
+        v2 = v[i, 1]
+        v3 = v[i, 2]
         if kick:
-            kick_particle(x, v, i, gamma, decay_half)
+            v1, v2, v3 = kicked(v1, v2, v3, x2, gamma, decay_half)
             if prepare:
-                kick_particle(x, v, i, gamma, decay_half)
+                v1, v2, v3 = kicked(v1, v2, v3, x2, gamma, decay_half)
+        x[i, 0] = x1
+        x[i, 1] = x2
+        x[i, 2] = x3
+        v[i, 0] = v1
+        v[i, 1] = v2
+        v[i, 2] = v3
 
 
 @njit(**JIT_FLAGS)

@@ -110,27 +110,35 @@ def flown(x1, x2, x3, v1, v2, v3, h, gamma, tau_p, tau_inv):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def fly(x, v, disp, pref, q, i, h, gamma, tau_p, tau_inv):
-    """Exact flight of particle ``i`` by ``h >= 0``, in place: ``x``, ``v``, the peculiar displacement
-    ``P = int C dt`` (``disp``) and the excursion integral ``q += int (P2 - pref2) dt`` (:mod:`.nlist`).
+def fly_point(x1, x2, x3, v1, v2, v3, P1, P2, P3, R2, q, h, gamma, tau_p, tau_inv):
+    """Exact flight of one particle by ``h >= 0``: position ``x`` [a], velocity ``v`` [a/time], the
+    peculiar displacement ``P = int C dt`` [a] and the excursion integral ``q += int (P2 - R2) dt``
+    [a time] (``R2 = pref2``, :mod:`.nlist`); returns the new ``(x, v, P, q)`` (scalars in and out,
+    see :func:`.box.wrap_point`).
 
     ``int C2 dt = C2 s``; ``int C1 dt = C1 s - gamma C2 tau_p (s - h E)``; ``int (P2 - pref2) dt =
     (P2 - pref2) h + C2 tau_p phi`` (``s = tau_p (1 - E)``).
     """
     s, E, phi, psi = drag_factors(h, tau_p, tau_inv)
-    C1 = v[i, 0] - gamma * x[i, 1]
-    C2 = v[i, 1]
-    C3 = v[i, 2]
-    q[i] += (disp[i, 1] - pref[i, 1]) * h + C2 * tau_p * phi
-    disp[i, 0] += C1 * s - gamma * C2 * tau_p * (s - h * E)
-    disp[i, 1] += C2 * s
-    disp[i, 2] += C3 * s
-    x[i, 0] += v[i, 0] * h - phi * C1 + gamma * C2 * psi
-    x[i, 1] += C2 * s
-    x[i, 2] += C3 * s
-    v[i, 0] = (C1 - gamma * C2 * h) * E + gamma * x[i, 1]
-    v[i, 1] = C2 * E
-    v[i, 2] = C3 * E
+    C1 = v1 - gamma * x2
+    C2 = v2
+    C3 = v3
+    q += (P2 - R2) * h + C2 * tau_p * phi
+    P1 += C1 * s - gamma * C2 * tau_p * (s - h * E)
+    P2 += C2 * s
+    P3 += C3 * s
+    x1 += v1 * h - phi * C1 + gamma * C2 * psi
+    x2 += C2 * s
+    x3 += C3 * s
+    return x1, x2, x3, (C1 - gamma * C2 * h) * E + gamma * x2, C2 * E, C3 * E, P1, P2, P3, q
+
+
+@njit(**JIT_FLAGS)
+def fly(x, v, disp, pref, q, i, h, gamma, tau_p, tau_inv):
+    """:func:`fly_point` on row ``i`` of the arrays, in place (``x``, ``v``, ``disp``, ``q``)."""
+    (x[i, 0], x[i, 1], x[i, 2], v[i, 0], v[i, 1], v[i, 2], disp[i, 0], disp[i, 1], disp[i, 2],
+     q[i]) = fly_point(x[i, 0], x[i, 1], x[i, 2], v[i, 0], v[i, 1], v[i, 2], disp[i, 0], disp[i, 1], disp[i, 2],
+                       pref[i, 1], q[i], h, gamma, tau_p, tau_inv)
 
 
 @njit(inline="always", **JIT_FLAGS)

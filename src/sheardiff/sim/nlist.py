@@ -208,13 +208,24 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
 
 # ---------------------------------------------------------------- excursion and shell time
 @njit(inline="always", **JIT_FLAGS)
+def excursion_of(x2, v1, v2, v3, P1, P2, P3, R1, R2, R3, q, gamma):
+    """``(e, w)`` of one particle from its position ``x2`` [a], velocity ``v`` [a/time], peculiar
+    displacement ``P`` [a], reference ``R = pref`` [a] and excursion integral ``q`` [a time]:
+    excursion and its free-flight rate (scalars in and out; see :func:`.box.wrap_point` on
+    helpers that take the arrays). [a, a/time]"""
+    dp2 = P2 - R2
+    e1 = P1 - R1 + gamma * q
+    e3 = P3 - R3
+    w1 = v1 - gamma * x2 + gamma * dp2
+    return e1, dp2, e3, w1, v2, v3
+
+
+@njit(inline="always", **JIT_FLAGS)
 def excursion(x, v, disp, pref, q, i, gamma):
-    """``(e_i, w_i)`` of particle ``i`` at its local time: excursion and its free-flight rate. [a, a/time]"""
-    dp2 = disp[i, 1] - pref[i, 1]
-    e1 = disp[i, 0] - pref[i, 0] + gamma * q[i]
-    e3 = disp[i, 2] - pref[i, 2]
-    w1 = v[i, 0] - gamma * x[i, 1] + gamma * dp2
-    return e1, dp2, e3, w1, v[i, 1], v[i, 2]
+    """``(e_i, w_i)`` of particle ``i`` at its local time: excursion and its free-flight rate
+    (:func:`excursion_of` on the rows of the arrays). [a, a/time]"""
+    return excursion_of(x[i, 1], v[i, 0], v[i, 1], v[i, 2], disp[i, 0], disp[i, 1], disp[i, 2],
+                        pref[i, 0], pref[i, 1], pref[i, 2], q[i], gamma)
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -439,24 +450,108 @@ def relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta
     ``-(m + 1)`` when they do not fit the capacity: then ``i`` is detached and re-referenced, its
     neighbours are in ``cand[:m]``, and the caller grows the list and :func:`attach`-es them.
 
-    Inlined (with its helpers) into the drift: a call of a compiled function taking eleven arrays
-    costs their reference counts at every shell event."""
-    detach(nbr, nn, i)
+    Inlined into the drift, and its steps written out (:func:`detach`, :func:`_cell_remove`,
+    :func:`_cell_insert`, :func:`neighbours_of`, :func:`attach` in that order, the same
+    arithmetic): a helper taking arrays pays their reference counts at every call
+    (:func:`.box.wrap_point`), and a shell event would make a dozen such calls."""
+    # detach: i leaves the rows of its neighbours (order not kept) and its own row empties
+    for k in range(nn[i]):
+        j = nbr[i, k]
+        n = nn[j]
+        for kk in range(n):
+            if nbr[j, kk] == i:
+                nbr[j, kk] = nbr[j, n - 1]
+                nn[j] = n - 1
+                break
+    nn[i] = 0
     y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, delta_b, L)
     yhat[i, 0] = y1
     yhat[i, 1] = y2
     yhat[i, 2] = y3
-    c = _cell_index(y1, y2, y3, L / nc, nc)
+    w = L / nc
+    c = _cell_index(y1, y2, y3, w, nc)
     if c != cell_of[i]:
-        _cell_remove(head, nxt, prv, cell_of, i)
-        _cell_insert(head, nxt, prv, cell_of, i, c)
+        # out of its old cell's list, into the head of the new one
+        c_old = cell_of[i]
+        a = prv[i]
+        b = nxt[i]
+        if a >= 0:
+            nxt[a] = b
+        else:
+            head[c_old] = b
+        if b >= 0:
+            prv[b] = a
+        h = head[c]
+        nxt[i] = h
+        prv[i] = -1
+        if h >= 0:
+            prv[h] = i
+        head[c] = i
+        cell_of[i] = c
     for d in range(3):
         pref[i, d] = disp[i, d]
     q[i] = 0.0
     n_relist[0] += 1
-    m = neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand)
-    if attach(nbr, nn, i, cand, m) == LIST_OVERFLOW:
+    # the new neighbours (neighbours_of, same stencil and order)
+    tol = 1e-9 * L
+    cy = _bin(y2, w, nc)
+    cz = _bin(y3, w, nc)
+    y_lo, y_hi = _face_gaps(y2, cy, w, tol)
+    z_lo, z_hi = _face_gaps(y3, cz, w, tol)
+    R2 = R * R
+    m = 0
+    for dy in range(-1, 2):
+        gy = _gap2(dy, y_lo, y_hi)
+        if gy >= R2:
+            continue
+        ry = cy + dy
+        u = y1
+        if ry >= nc:
+            ry -= nc
+            u = y1 - delta_b
+        elif ry < 0:
+            ry += nc
+            u = y1 + delta_b
+        u -= math.floor(u / L) * L
+        cx = _bin(u, w, nc)
+        x_lo, x_hi = _face_gaps(u, cx, w, tol)
+        for dx in range(-1, 2):
+            gxy = gy + _gap2(dx, x_lo, x_hi)
+            if gxy >= R2:
+                continue
+            rx = cx + dx
+            if rx >= nc:
+                rx -= nc
+            elif rx < 0:
+                rx += nc
+            row = (rx * nc + ry) * nc
+            for dz in range(-1, 2):
+                if gxy + _gap2(dz, z_lo, z_hi) >= R2:
+                    continue
+                rz = cz + dz
+                if rz >= nc:
+                    rz -= nc
+                elif rz < 0:
+                    rz += nc
+                j = head[row + rz]
+                while j >= 0:
+                    r1, r2, r3, k2 = min_image(y1 - yhat[j, 0], y2 - yhat[j, 1], y3 - yhat[j, 2], delta_b, L)
+                    cand[m] = j
+                    m += (r1 * r1 + r2 * r2 + r3 * r3 < R2) & (j != i)
+                    j = nxt[j]
+    # attach (nothing written when a row would overflow)
+    cap = nbr.shape[1]
+    if m > cap:
         return -(m + 1)
+    for k in range(m):
+        if nn[cand[k]] >= cap:
+            return -(m + 1)
+    for k in range(m):
+        j = cand[k]
+        nbr[i, k] = j
+        nbr[j, nn[j]] = i
+        nn[j] += 1
+    nn[i] = m
     return m
 
 
