@@ -9,6 +9,7 @@ sequence and holds the whole state: engine, samplers, loop counters).
 """
 from __future__ import annotations
 
+import copy
 import math
 import os
 import pickle
@@ -19,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analysis.steady import detect_steady_state
+from .analysis.steady import detect_steady_state, plateau_candidate
 from .analysis.stress import granular_temperature, kinetic_stress
 from .params import ParameterError
 from .result import Result
@@ -33,13 +34,16 @@ CHECKPOINT_EVERY_S = 300.0
 #: Steps per chunk or sample when the interval is unknown (no drag, no collision time yet). [-]
 UNKNOWN_INTERVAL_STEPS = 5
 #: Layout version of checkpoint files.
-CHECKPOINT_VERSION = 3
+CHECKPOINT_VERSION = 4
 #: Samples of the averaging window between two evaluations of its stopping rules: the window
 #: ends at the first such boundary where they hold, and one kernel call serves them all. [-]
 STOP_CHECK_SAMPLES = 32
 #: Memory for the snapshots of one kernel call (``sim.records.Snapshots``); more samples than
 #: fit are split into several calls (the result does not depend on it). [B]
 SNAPSHOT_BUDGET_BYTES = 64 * 2**20
+#: States of one piece of the transient while the early window is open (their snapshots are held
+#: until the piece's samples have been taken). [-]
+TRANSIENT_PIECE_STATES = 256
 
 #: Outputs of the run itself (the samplers add theirs); summary order.
 RUN_OUTPUTS = (
@@ -51,6 +55,9 @@ RUN_OUTPUTS = (
     Output("max_overlap", (), "a", "largest overlap 2a - |r| ever seen", summary="max_overlap"),
     Output("wall_time_s", (), "s", "wall time of the run", summary="wall_time_s"),
     Output("t_steady", (), "1/gamma", "end of the transient (start of the plateau)", summary="t_steady"),
+    Output("window_start", (), "1/gamma",
+           "start of the averaging window (t_steady <= window_start: opened on the plateau, before or at its "
+           "confirmation)", summary="window_start"),
     Output("averaging_time", (), "1/gamma", "length of the averaging window"),
     Output("steady", (), "1", "1 if a plateau of T was detected, else 0", summary="steady"),
     Output("sample_interval", (), "1/gamma", "time between two averaging samples"),
@@ -264,6 +271,10 @@ class Simulation:
         self.last_coll = (self.state.n_collisions, self.state.time)
         self.steady = False
         self.phase = "transient"
+        self.window_step = None  # step at which the (early) averaging window opened; None = not open
+        self._window_frames = []  # with a trajectory: the open window's states at its frame times
+        self._held_transient = []  # and the transient frames held back while the window is open
+        self._pristine = copy.deepcopy(self.samplers)  # unstarted samplers, for a window (re)opened
         traj = self.trajectory
         if traj is not None and traj.transient:
             traj.begin(self.state, p, self.chunk * p.dt, "transient")
@@ -273,17 +284,20 @@ class Simulation:
 
         ``T(t)`` is recorded after every chunk; the plateau test, the freeze test and the caps are
         evaluated when the record reaches ``next_check`` (about every 10 % of its length), so
-        one kernel call serves all the chunks in between."""
+        one kernel call serves all the chunks in between.
+
+        Early window: the plateau is confirmed (:func:`.analysis.steady.detect_steady_state`) only
+        once the record is about twice as long as the transient, so a run would simulate about
+        ``t_steady`` of plateau that it never averages. Once the transient has lasted its minimum
+        (``transient_collisions``, ``transient_tau_p``) the averaging window therefore opens at a
+        check, with the plateau start the MSER sees today (:func:`.analysis.steady.plateau_candidate`)
+        behind it; it reopens at a later check if that start moves past the window's. When the
+        plateau is confirmed with ``t_steady`` at or before the window's start, the window
+        goes on (its samples are all on the plateau); otherwise it opens afresh, as at a cap."""
         p, c = self.params, self.spec.control
         tau_p = float(p.tau_p)
         n = max(1, self.next_check - len(self.t_rec))
-        traj = self.trajectory if self.trajectory is not None and self.trajectory.phase == "transient" else None
-        for st in self._advance_sampled(n, self.chunk):
-            if traj is not None:
-                traj.step(st)
-            self.t_rec.append(st.time)
-            self.T_rec.append(self._temperature(st))
-            self.nc_rec.append(st.n_collisions)
+        self._advance_transient(n)
         st = self.state
         cpp = self._coll_per_particle(st.n_collisions)
         idx = None
@@ -304,26 +318,104 @@ class Simulation:
             self._warn(f"no steady state detected by t = {st.time:.4g} ({cpp:.3g} collisions per particle); "
                        "averaging anyway")
         if idx is None:
+            if enough:
+                cand = plateau_candidate(np.asarray(self.T_rec))
+                if cand is not None and (self.window_step is None or self.t_rec[cand] > self.ref_time):
+                    self._open_window(cand)  # (re)open at this check, the candidate plateau behind it
             return False
-        self._start_averaging(idx)
+        self.t_steady = float(self.t_rec[idx])
+        if not (self.steady and self.window_step is not None and self.t_steady <= self.ref_time):
+            self._open_window(idx)
+        else:
+            self._to_sample_boundary()
+        self.phase = "averaging"
+        self.last_coll = (self.state.n_collisions, self.state.time)  # the window lasts >= freeze_time
+        if self.trajectory is not None:
+            # the window's frames from its start (those already covered by transient frames are skipped)
+            traj, kept = self.trajectory, self._window_frames
+            traj.begin(kept[0], self.params, self.ctx.sample_interval, "averaging", self._expected_window())
+            for st in kept[1:]:
+                traj.write(st)
+            traj.count = self.n_samples - 1
+        self._window_frames = []
+        self._held_transient = []  # (covered by the window's frames)
         return True
 
-    def _start_averaging(self, idx):
+    def _trajectory_stride(self) -> int:
+        """Samples between two frames of the averaging window (as :meth:`.trajectory.Trajectory.begin`)."""
+        interval = self.ctx.sample_interval
+        return max(1, int(round(self.trajectory.every / interval))) if interval > 0 else 1
+
+    def _advance_transient(self, n_chunks):
+        """Advance ``n_chunks`` chunks, recording ``T`` after each; while an early window is open
+        its samplers also take their samples (every ``sample_steps``, counted from the window's
+        start), from the same kernel calls (states every ``gcd(chunk, sample_steps)`` steps)."""
+        traj = self.trajectory if self.trajectory is not None and self.trajectory.phase == "transient" else None
+        unit = self.chunk if self.window_step is None else math.gcd(self.chunk, self.sample_steps)
+        per_chunk = self.chunk // unit
+        left = int(n_chunks)
+        while left > 0:  # (pieces of at most TRANSIENT_PIECE_STATES states: their snapshots stay in memory)
+            k = min(left, max(1, TRANSIENT_PIECE_STATES // per_chunk))
+            left -= k
+            samples = []
+            for st in self._advance_sampled(k * per_chunk, unit):
+                if self.window_step is not None and (st.step - self.window_step) % self.sample_steps == 0:
+                    samples.append(st)
+                if st.step % self.chunk == 0:
+                    if traj is not None and self.window_step is None:
+                        traj.step(st)
+                    elif traj is not None:  # held back: the window's own frames may replace them
+                        traj.count += 1
+                        if traj.count % traj.stride == 0:
+                            self._held_transient.append(st)
+                    self.t_rec.append(st.time)
+                    self.T_rec.append(self._temperature(st))
+                    self.nc_rec.append(st.n_collisions)
+            if samples:
+                frames = self._frames(samples)
+                for s in self.samplers:
+                    s.sample_batch(frames)
+                if self.trajectory is not None:  # the window's frames, written if the window is kept
+                    stride = self._trajectory_stride()
+                    for j, st in enumerate(samples):
+                        if (self.n_samples + j) % stride == 0:
+                            self._window_frames.append(st)
+                self.n_samples += len(samples)
+
+    def _to_sample_boundary(self):
+        """Advance a kept early window to its next sample (the transient ends on a chunk, the
+        window samples every ``sample_steps`` from its start) and take that sample."""
+        r = (-(int(self.state.step) - self.window_step)) % self.sample_steps
+        if r == 0:
+            return
+        states = self._advance_sampled(1, r)
+        frames = self._frames(states)
+        for s in self.samplers:
+            s.sample_batch(frames)
+        if self.trajectory is not None and self.n_samples % self._trajectory_stride() == 0:
+            self._window_frames.append(states[0])
+        self.n_samples += 1
+
+    def _open_window(self, idx):
+        """Open the averaging window at the current state (fresh samplers), the plateau taken to
+        start at record index ``idx`` (its collision time sets the sampling interval)."""
         p, c = self.params, self.spec.control
-        self.t_steady = float(self.t_rec[idx])
+        if self.trajectory is not None:  # the transient frames held back by a discarded window
+            for st in self._held_transient:
+                self.trajectory.write(st)
+        self._held_transient = []
         dnc = self.nc_rec[-1] - self.nc_rec[idx]
         tau_c_plateau = p.N * (self.t_rec[-1] - self.t_rec[idx]) / (2.0 * dnc) if dnc > 0 else math.inf
         self.sample_steps = self._steps_for(min(float(p.tau_p), tau_c_plateau) / c.samples_per_tau)
         self.ctx = Context(params=p, control=c, sample_interval=self.sample_steps * p.dt, tau_c=tau_c_plateau)
         self.ref_time, self.ref_nc = self.state.time, self.state.n_collisions
+        self.window_step = int(self.state.step)
+        self.samplers = copy.deepcopy(self._pristine)
         frame = self._frame()
         for s in self.samplers:
             s.start(frame, self.ctx)
-        if self.trajectory is not None:
-            self.trajectory.begin(self.state, self.params, self.ctx.sample_interval, "averaging", self._expected_window())
-        self.last_coll = (self.state.n_collisions, self.state.time)  # the window lasts >= freeze_time
         self.n_samples = 1
-        self.phase = "averaging"
+        self._window_frames = [self.state.copy()] if self.trajectory is not None else []
 
     def _averaging_step(self, bar):
         """Sample intervals up to the next check (every :data:`STOP_CHECK_SAMPLES` samples, or the
@@ -428,7 +520,8 @@ class Simulation:
         results.update({
             "N": int(p.N), "phi_realised": float(p.phi_realised), "dt": float(p.dt), "steps": int(st.step),
             "total_time": float(st.time), "max_overlap": float(st.max_overlap), "wall_time_s": float(wall_time_s),
-            "t_steady": self.t_steady, "averaging_time": float(st.time - self.ref_time), "steady": bool(self.steady),
+            "t_steady": self.t_steady, "window_start": float(self.ref_time),
+            "averaging_time": float(st.time - self.ref_time), "steady": bool(self.steady),
             "sample_interval": float(self.ctx.sample_interval), "resumed_from_time": self.resumed_from_time,
             "start_rule": str(p.start), "initial_temperature": float(p.T0),
             "T_transient": np.asarray(self.T_rec, dtype=float),

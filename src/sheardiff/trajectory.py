@@ -225,6 +225,13 @@ class Trajectory:
             return np.zeros(state.N, dtype=np.int32)
         return np.asarray(counts, dtype=np.int32)
 
+    def write(self, state) -> None:
+        """Write ``state`` as a frame of the current phase now (a frame the run kept for later:
+        the early averaging window's, :class:`sheardiff.simulation.Simulation`); a frame not
+        later than the last one written is skipped."""
+        self._update(state)
+        self._write(state)
+
     def _write(self, state) -> None:
         t = float(state.time)
         if self.last_time is not None and t <= self.last_time:

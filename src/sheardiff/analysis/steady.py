@@ -18,11 +18,13 @@ errors of the raw halves enough to pass the test.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .blocking import block_average
 
-__all__ = ["detect_steady_state", "mser"]
+__all__ = ["detect_steady_state", "mser", "plateau_candidate"]
 
 
 def mser(y, batch: int = 5):
@@ -105,3 +107,23 @@ def detect_steady_state(t, y, batch: int = 5, min_batches: int = 10, drift_sigma
     if abs(m1 - m2) > drift_sigma * err and abs(m1 - m2) > 1e-12 * scale:
         return None
     return start
+
+
+def plateau_candidate(y, batch: int = 5, fraction: float = 2.0 / 3.0):
+    """Index where the MSER would start the plateau of ``y`` today, searched over the first
+    ``fraction`` of the batches (not only the first half, as :func:`detect_steady_state` does
+    before it confirms a plateau): the start of an averaging window opened before the
+    confirmation. ``None`` when ``y`` holds fewer than two batches. [-]
+
+    The last batches are left out because the MSER statistic has an end effect: over the few
+    batches left there, the variance is small by chance. While ``y`` still grows the argmin
+    sits at the end of the searched range; on a plateau it stays near the plateau's start as
+    the series grows. The fraction 2/3 is the one of 0.5-0.8 that would have opened the windows
+    of the paper's 24 points earliest on the plateau (replayed on their transient records).
+    """
+    stat = mser(y, batch)
+    m = stat.size
+    if m < 2:
+        return None
+    hi = max(1, int(math.ceil(fraction * m)))
+    return int(np.argmin(stat[:hi])) * batch

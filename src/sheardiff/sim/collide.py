@@ -189,10 +189,17 @@ def _flight_of(x1, x2, x3, v1, v2, v3, P1, P2, P3, R2, q, h, gamma, drag, tau_p,
 def _shell_event_time(x2, v1, v2, v3, P1, P2, P3, R1, R2, R3, q, gamma, delta_shell, drag, S, tau_inv):
     """Time from a particle's local time to its shell event (its row's values, as
     :func:`.nlist.excursion_of` takes them): the exact root in straight flight
-    (:func:`.nlist.shell_root`), a never-late time within ``S`` in exact flight under drag
-    (:func:`.flight.shell_time`). [time]"""
+    (:func:`.nlist.shell_root`; ``inf`` when a bound shows that none falls within ``S``), a
+    never-late time within ``S`` in exact flight under drag (:func:`.flight.shell_time`). [time]"""
     e1, e2, e3, w1, w2, w3 = excursion_of(x2, v1, v2, v3, P1, P2, P3, R1, R2, R3, q, gamma)
     if not drag:
+        # no event within S when |e + w t|^2 <= e^2 + 2 |e.w| S + w^2 S^2 stays inside the shell
+        # (then the root, a square root and a division, is not needed: any time >= S means none)
+        ee = e1 * e1 + e2 * e2 + e3 * e3
+        ew = abs(e1 * w1 + e2 * w2 + e3 * w3)
+        ww = w1 * w1 + w2 * w2 + w3 * w3
+        if ee + (2.0 * ew + ww * S) * S < delta_shell * delta_shell:
+            return np.inf
         return shell_root(e1, e2, e3, w1, w2, w3, delta_shell)
     return _flight.shell_time(e1, e2, e3, w1, w2, w3, v1 - gamma * x2, v2, v3, delta_shell, S, gamma, tau_inv)
 
