@@ -10,7 +10,7 @@ import pytest
 
 from sheardiff.params import ParameterError
 from sheardiff.result import from_json
-from sheardiff.simulation import Simulation
+from sheardiff.simulation import Simulation, _Progress
 from sheardiff.spec import RunSpec
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
@@ -86,3 +86,30 @@ def test_the_result_does_not_depend_on_how_many_samples_one_kernel_call_records(
     for k in VOLATILE:
         big.pop(k), small.pop(k)
     assert big == small
+
+
+def test_an_early_window_is_kept_on_the_plateau_and_resumes_from_a_checkpoint(tmp_path):
+    """The averaging window opens before the plateau is confirmed and is kept when the confirmed
+    plateau starts at or before it (t_steady <= window_start < the confirmation); a checkpoint
+    taken while that window is open resumes to the uninterrupted summary."""
+    spec = RunSpec.from_inputs(dict(St=3.5, phi=0.2, L=12, collisions_per_particle=50, seed=0, dt_rule="paper"))
+    sim = Simulation(spec)
+    sim._setup()
+    bar = _Progress(False, 50.0)
+    path = tmp_path / "window.ckpt"
+    saved = False
+    while sim.phase == "transient":
+        sim._transient_step(bar)
+        if sim.phase == "transient" and sim.window_step is not None and not saved:
+            sim.save(path)
+            saved = True
+    confirmed = sim.state.time
+    assert saved, "the window did not open before the confirmation: choose a longer transient"
+    res = sim.run()
+    plain = res.summary()
+    resumed = Simulation.load(path, spec).run().summary()
+    assert plain["t_steady"] <= plain["window_start"] < confirmed
+    assert res.diagnostics["averaging_time"] == pytest.approx(plain["time"] - plain["window_start"], abs=1e-9)
+    for k in plain:
+        if k not in VOLATILE:
+            assert resumed[k] == plain[k], k

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sheardiff.analysis.blocking import block_average
-from sheardiff.analysis.steady import detect_steady_state, mser
+from sheardiff.analysis.steady import detect_steady_state, mser, plateau_candidate
 
 T = np.linspace(0.0, 100.0, 5001)
 
@@ -72,3 +72,30 @@ def test_mser_statistic_is_the_squared_standard_error_of_the_tail():
         assert stat[d] == pytest.approx(z[d:].var() / (10 - d))
     with pytest.raises(ValueError):
         detect_steady_state(T[:10], np.ones(9))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_plateau_candidate_sees_a_plateau_before_it_can_be_confirmed(seed):
+    """A ramp to t = 40, then a noisy plateau, recorded up to t = 60: too short for the detection
+    (the plateau start lies in the second half of the record), but the candidate (over the first
+    two thirds of the batches) falls within a few batches after the ramp's end."""
+    t = np.linspace(0.0, 60.0, 601)
+    y = np.minimum(t / 40.0, 1.0) + 0.02 * np.random.default_rng(seed).standard_normal(t.size)
+    assert detect_steady_state(t, y) is None
+    i = plateau_candidate(y)
+    assert i is not None and 38.0 <= t[i] <= 46.0
+
+
+def test_the_plateau_candidate_of_a_growth_sits_at_the_end_of_its_range():
+    """On a series still growing, the candidate is the last batch of the searched two thirds:
+    a window opened there is reopened later (the run loop's rule), never kept on the growth."""
+    t = np.linspace(0.0, 60.0, 600)
+    y = 1.0 - np.exp(-t / 100.0)
+    i = plateau_candidate(y)
+    m = y.size // 5
+    assert i == (int(np.ceil(2.0 * m / 3.0)) - 1) * 5
+
+
+def test_a_series_shorter_than_two_batches_has_no_candidate():
+    assert plateau_candidate(np.ones(9)) is None
+    assert plateau_candidate(np.arange(10.0)) is not None

@@ -67,3 +67,31 @@ def test_contact_time_is_the_first_root():
 def test_contact_time_overlap_and_approaching_is_immediate():
     assert contact_time(1.9999999999, 0.0, 0.0, -1.0, 0.0, 0.0) == 0.0
     assert np.isinf(contact_time(1.9999999999, 0.0, 0.0, 1.0, 0.0, 0.0))
+
+
+def test_the_shell_event_bound_never_hides_an_event_inside_the_window():
+    """Straight flights: ``_shell_event_time`` skips the root when ``e^2 + 2|e.w| S + w^2 S^2``
+    stays inside the shell; then ``|e + w t| < delta`` on all of ``[0, S]`` (dense scan), and
+    otherwise it is the exact root of :func:`sheardiff.sim.nlist.shell_root`."""
+    from sheardiff.sim.collide import _shell_event_time
+    from sheardiff.sim.nlist import excursion_of, shell_root
+
+    rng = np.random.default_rng(3)
+    delta, gamma = 0.5, 1.0
+    n_skipped = 0
+    for _ in range(400):
+        x2, v1, v2, v3 = rng.uniform(0, 1), *rng.normal(0, 0.2, 3)
+        P = rng.normal(0, 0.2, 3)
+        R = P - rng.normal(0, 0.1, 3)
+        q = rng.normal(0, 0.05)
+        S = rng.uniform(0.01, 1.0)
+        t = _shell_event_time(x2, v1, v2, v3, *P, *R, q, gamma, delta, False, S, 0.0)
+        e1, e2, e3, w1, w2, w3 = excursion_of(x2, v1, v2, v3, *P, *R, q, gamma)
+        if np.isinf(t):
+            n_skipped += 1
+            ts = np.linspace(0.0, S, 2001)
+            r = np.sqrt((e1 + w1 * ts) ** 2 + (e2 + w2 * ts) ** 2 + (e3 + w3 * ts) ** 2)
+            assert np.all(r < delta)
+        else:
+            assert t == shell_root(e1, e2, e3, w1, w2, w3, delta)
+    assert 100 < n_skipped < 300, n_skipped  # both branches are exercised
