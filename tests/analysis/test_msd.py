@@ -51,7 +51,7 @@ def test_multitau_memory_is_logarithmic_and_lags_reach_the_run_length():
         X[:, 0] = s
         acc.update(X)
     assert acc.correlator.n_levels == int(math.log2(n - 1)) + 1
-    assert acc.correlator.buffer_shapes == [(16, N, 3)] * acc.correlator.n_levels  # no velocity buffers
+    assert acc.correlator.buffer_shapes == [(16, 3, N)] * acc.correlator.n_levels  # no velocity buffers
     assert acc.lags[0] == 1.0 and acc.lags[-1] <= n - 1 and acc.lags[-1] > (n - 1) / 2
     assert np.all(np.diff(acc.lags) > 0)
     assert np.max(acc.lags[1:] / acc.lags[:-1]) <= 2.0 + 1e-12  # dense: <= m between levels

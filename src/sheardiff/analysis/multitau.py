@@ -28,42 +28,67 @@ import math
 import numpy as np
 from numba import njit
 
-from sheardiff._jit import JIT_FLAGS
+from sheardiff._jit import REDUCTION_FLAGS
 
 __all__ = ["MultiTau", "MultiTauView"]
 
 
-@njit(**JIT_FLAGS)
-def _accumulate_level(buf_p, buf_c, head, j_first, n_lags, P, C, n_groups, spp, spc, scc):
-    """Add the products of the new sample ``(P, C)`` with the ring ``(buf_p, buf_c)`` of one level.
+@njit(**REDUCTION_FLAGS)
+def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, P, C, n_groups, spp, spc, scc):
+    """Add the products of the new sample ``(P, C)`` with the ring ``(ring_p, ring_c)`` of one level.
 
-    buf_p, buf_c : (B, M, 3) earlier samples, newest at ``head - 1`` (size 0 in axis 1 = absent).
-    P, C : (M, 3) the new sample (size 0 = absent). [a], [gamma a]
+    ring_p, ring_c : (B, 3, M) earlier samples, component-major, newest at ``head - 1`` (size 0 in
+        axis 2 = absent). [a], [gamma a]
+    P, C : (3, M) the new sample (size 0 in axis 1 = absent). [a], [gamma a]
     spp : (B, G, 3, 3) sums of dP_a dP_b (upper triangle). [a^2]
     spc : (B, G, 3, 3) sums of dP_a C_b(t0). [gamma a^2]
     scc : (B, G, 3, 3) sums of C_a(t0) C_b(t). [(gamma a)^2]
     Lag ``j = 0`` pairs the sample with itself (only ``scc`` is non-zero there).
+
+    One loop over the particles of a group per lag and group, its 24 sums in registers, on
+    contiguous rows (the component-major layout), that LLVM vectorises: the additions are
+    reordered (:data:`sheardiff._jit.REDUCTION_FLAGS`), which moves a sum by a few units in its
+    last place. The particle bounds are unsigned: numba then indexes without the negative-index
+    wrap-around, which would keep the loop scalar.
     """
-    B = buf_p.shape[0] if buf_p.shape[1] > 0 else buf_c.shape[0]
-    has_p = P.shape[0] > 0
-    has_c = C.shape[0] > 0
-    M = P.shape[0] if has_p else C.shape[0]
-    acc = np.zeros(24)
+    has_p = P.shape[1] > 0
+    has_c = C.shape[1] > 0
+    B = ring_p.shape[0] if has_p else ring_c.shape[0]
+    M = P.shape[1] if has_p else C.shape[1]
     for j in range(j_first, n_lags + 1):
         slot = (head - j) % B
         for g in range(n_groups):
-            p0 = (g * M) // n_groups
-            p1 = ((g + 1) * M) // n_groups
+            p0 = np.uint64((g * M) // n_groups)
+            p1 = np.uint64(((g + 1) * M) // n_groups)
             a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
             m0 = m1 = m2 = m3 = m4 = m5 = 0.0
             x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = x8 = 0.0
-            for p in range(p0, p1):
+            if j == 0:
                 if has_c:
-                    c0, c1, c2 = C[p, 0], C[p, 1], C[p, 2]
-                    if j == 0:
-                        o0, o1, o2 = c0, c1, c2
-                    else:
-                        o0, o1, o2 = buf_c[slot, p, 0], buf_c[slot, p, 1], buf_c[slot, p, 2]
+                    for p in range(p0, p1):
+                        c0 = C[0, p]
+                        c1 = C[1, p]
+                        c2 = C[2, p]
+                        a0 += c0 * c0
+                        a1 += c0 * c1
+                        a2 += c0 * c2
+                        a3 += c1 * c0
+                        a4 += c1 * c1
+                        a5 += c1 * c2
+                        a6 += c2 * c0
+                        a7 += c2 * c1
+                        a8 += c2 * c2
+            elif has_c and has_p:
+                for p in range(p0, p1):
+                    c0 = C[0, p]
+                    c1 = C[1, p]
+                    c2 = C[2, p]
+                    o0 = ring_c[slot, 0, p]
+                    o1 = ring_c[slot, 1, p]
+                    o2 = ring_c[slot, 2, p]
+                    d0 = P[0, p] - ring_p[slot, 0, p]
+                    d1 = P[1, p] - ring_p[slot, 1, p]
+                    d2 = P[2, p] - ring_p[slot, 2, p]
                     a0 += o0 * c0
                     a1 += o0 * c1
                     a2 += o0 * c2
@@ -73,39 +98,76 @@ def _accumulate_level(buf_p, buf_c, head, j_first, n_lags, P, C, n_groups, spp, 
                     a6 += o2 * c0
                     a7 += o2 * c1
                     a8 += o2 * c2
-                if has_p and j > 0:
-                    d0 = P[p, 0] - buf_p[slot, p, 0]
-                    d1 = P[p, 1] - buf_p[slot, p, 1]
-                    d2 = P[p, 2] - buf_p[slot, p, 2]
                     m0 += d0 * d0
                     m1 += d0 * d1
                     m2 += d0 * d2
                     m3 += d1 * d1
                     m4 += d1 * d2
                     m5 += d2 * d2
-                    if has_c:
-                        x0 += d0 * o0
-                        x1 += d0 * o1
-                        x2 += d0 * o2
-                        x3 += d1 * o0
-                        x4 += d1 * o1
-                        x5 += d1 * o2
-                        x6 += d2 * o0
-                        x7 += d2 * o1
-                        x8 += d2 * o2
-            acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], acc[6], acc[7], acc[8] = a0, a1, a2, a3, a4, a5, a6, a7, a8
-            acc[9], acc[10], acc[11], acc[12], acc[13], acc[14] = m0, m1, m2, m3, m4, m5
-            acc[15], acc[16], acc[17], acc[18], acc[19], acc[20], acc[21], acc[22], acc[23] = x0, x1, x2, x3, x4, x5, x6, x7, x8
-            for a in range(3):
-                for b in range(3):
-                    scc[j, g, a, b] += acc[3 * a + b]
-                    spc[j, g, a, b] += acc[15 + 3 * a + b]
-            spp[j, g, 0, 0] += acc[9]
-            spp[j, g, 0, 1] += acc[10]
-            spp[j, g, 0, 2] += acc[11]
-            spp[j, g, 1, 1] += acc[12]
-            spp[j, g, 1, 2] += acc[13]
-            spp[j, g, 2, 2] += acc[14]
+                    x0 += d0 * o0
+                    x1 += d0 * o1
+                    x2 += d0 * o2
+                    x3 += d1 * o0
+                    x4 += d1 * o1
+                    x5 += d1 * o2
+                    x6 += d2 * o0
+                    x7 += d2 * o1
+                    x8 += d2 * o2
+            elif has_c:
+                for p in range(p0, p1):
+                    c0 = C[0, p]
+                    c1 = C[1, p]
+                    c2 = C[2, p]
+                    o0 = ring_c[slot, 0, p]
+                    o1 = ring_c[slot, 1, p]
+                    o2 = ring_c[slot, 2, p]
+                    a0 += o0 * c0
+                    a1 += o0 * c1
+                    a2 += o0 * c2
+                    a3 += o1 * c0
+                    a4 += o1 * c1
+                    a5 += o1 * c2
+                    a6 += o2 * c0
+                    a7 += o2 * c1
+                    a8 += o2 * c2
+            else:
+                for p in range(p0, p1):
+                    d0 = P[0, p] - ring_p[slot, 0, p]
+                    d1 = P[1, p] - ring_p[slot, 1, p]
+                    d2 = P[2, p] - ring_p[slot, 2, p]
+                    m0 += d0 * d0
+                    m1 += d0 * d1
+                    m2 += d0 * d2
+                    m3 += d1 * d1
+                    m4 += d1 * d2
+                    m5 += d2 * d2
+            if has_c:
+                scc[j, g, 0, 0] += a0
+                scc[j, g, 0, 1] += a1
+                scc[j, g, 0, 2] += a2
+                scc[j, g, 1, 0] += a3
+                scc[j, g, 1, 1] += a4
+                scc[j, g, 1, 2] += a5
+                scc[j, g, 2, 0] += a6
+                scc[j, g, 2, 1] += a7
+                scc[j, g, 2, 2] += a8
+            if has_p and j > 0:
+                spp[j, g, 0, 0] += m0
+                spp[j, g, 0, 1] += m1
+                spp[j, g, 0, 2] += m2
+                spp[j, g, 1, 1] += m3
+                spp[j, g, 1, 2] += m4
+                spp[j, g, 2, 2] += m5
+                if has_c:
+                    spc[j, g, 0, 0] += x0
+                    spc[j, g, 0, 1] += x1
+                    spc[j, g, 0, 2] += x2
+                    spc[j, g, 1, 0] += x3
+                    spc[j, g, 1, 1] += x4
+                    spc[j, g, 1, 2] += x5
+                    spc[j, g, 2, 0] += x6
+                    spc[j, g, 2, 1] += x7
+                    spc[j, g, 2, 2] += x8
 
 
 class MultiTau:
@@ -141,7 +203,7 @@ class MultiTau:
         self._group_size = np.diff((np.arange(self.n_groups + 1) * self.n_particles) // self.n_groups).astype(float)
         self._levels: list[dict] = []
         self.n_samples = 0
-        self._empty = np.zeros((0, 3))
+        self._empty = np.zeros((3, 0))
 
     # ------------------------------------------------------------------ feeding
     def first_lag_index(self, k: int) -> int:
@@ -157,14 +219,14 @@ class MultiTau:
 
     @property
     def buffer_shapes(self) -> list[tuple]:
-        """Shapes of the ring buffers of every level: ``(B, M, 3)`` for each quantity fed. [-]"""
-        return [lev[q].shape for lev in self._levels for q in ("P", "C") if lev[q].shape[1] > 0]
+        """Shapes of the ring buffers of every level: ``(B, 3, M)`` for each quantity fed. [-]"""
+        return [lev[q].shape for lev in self._levels for q in ("P", "C") if lev[q].shape[2] > 0]
 
     def _add_level(self):
         """A new level, seeded with the first sample (every level's first time origin is t = 0)."""
         B, M, G = self.block_length, self.n_particles, self.n_groups
-        lev = {"P": np.empty((B, M if self.displacement else 0, 3)),
-               "C": np.empty((B, M if self.velocity else 0, 3)),
+        lev = {"P": np.empty((B, 3, M if self.displacement else 0)),
+               "C": np.empty((B, 3, M if self.velocity else 0)),
                "head": 1, "stored": 1,
                "pp": np.zeros((B, G, 3, 3)), "pc": np.zeros((B, G, 3, 3)), "cc": np.zeros((B, G, 3, 3)),
                "count": np.zeros(B, dtype=np.int64)}
@@ -173,14 +235,15 @@ class MultiTau:
         self._levels.append(lev)
 
     def _as_sample(self, values, fed: bool, name: str):
+        """The sample as a contiguous (3, M) array (component-major, the rings' layout)."""
         if not fed:
             if values is not None:
                 raise ValueError(f"this accumulator was built without {name}")
             return self._empty
-        x = np.ascontiguousarray(values, dtype=np.float64)
+        x = np.asarray(values, dtype=np.float64)
         if x.shape != (self.n_particles, 3):
             raise ValueError(f"expected {name} of shape ({self.n_particles}, 3); got {x.shape}")
-        return x
+        return np.ascontiguousarray(x.T)
 
     def update(self, disp=None, velocity=None) -> "MultiTau":
         """Feed the next sample (``(M, 3)`` arrays), one ``sample_interval`` after the previous one."""
