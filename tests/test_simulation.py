@@ -15,7 +15,7 @@ from sheardiff.spec import RunSpec
 
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
-RUN = ["--St", "5", "--phi", "0.15", "--L", "16", "--collisions-per-particle", "300", "--dt-rule", "paper",
+RUN = ["--St", "5", "--phi", "0.15", "--L", "16", "--collisions-per-particle", "1000", "--dt-rule", "paper",
        "--seed", "4", "-q"]
 VOLATILE = ("wall_time_s", "resumed_from_time")
 
@@ -32,7 +32,7 @@ def test_a_run_killed_with_sigkill_resumes_to_the_uninterrupted_summary(tmp_path
     while not ckpt.exists() and time.monotonic() - t0 < 120 and p.poll() is None:
         time.sleep(0.05)
     time.sleep(0.5)
-    assert p.poll() is None, "the run ended before it could be killed: make it longer"
+    assert p.poll() is None and ckpt.exists(), "the run ended before it could be killed: make it longer"
     os.kill(p.pid, signal.SIGKILL)
     p.wait()
     assert ckpt.exists() and not resumed.exists()
