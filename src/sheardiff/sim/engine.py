@@ -68,22 +68,40 @@ _NO_SNAPSHOTS = new_snapshots(0, 0, 0)
 
 
 @njit(**JIT_FLAGS)
+def _permute(x, v, disp, perm, collisions, last_collision, last_partner, order):
+    """Reorder the particle arrays in place, row ``r`` taking row ``order[r]`` (one gather into
+    scratch and one copy back: numba's fancy indexing ``arr[order]`` is twice as slow)."""
+    N = x.shape[0]
+    f = np.empty((N, 10))
+    k = np.empty((N, 3), dtype=np.int64)
+    for r in range(N):
+        j = order[r]
+        for d in range(3):
+            f[r, d] = x[j, d]
+            f[r, 3 + d] = v[j, d]
+            f[r, 6 + d] = disp[j, d]
+        f[r, 9] = last_collision[j]
+        k[r, 0] = perm[j]
+        k[r, 1] = collisions[j]
+        k[r, 2] = last_partner[j]
+    for r in range(N):
+        for d in range(3):
+            x[r, d] = f[r, d]
+            v[r, d] = f[r, 3 + d]
+            disp[r, d] = f[r, 6 + d]
+        last_collision[r] = f[r, 9]
+        perm[r] = k[r, 0]
+        collisions[r] = k[r, 1]
+        last_partner[r] = k[r, 2]
+
+
+@njit(**JIT_FLAGS)
 def _global_rebuild(p, nl, cfg, acc, t):
     """Global rebuild at time ``t`` (positions wrapped): optional spatial sort, then every particle
     listed afresh with reference time ``t_b = t`` (:func:`.nlist.rebuild`). Returns the list."""
     if cfg.sort:
-        order = sort_order(p.x, cfg.L, cfg.n_cells)
-        for arr in (p.x, p.v, p.disp):
-            tmp = arr[order]
-            arr[:, :] = tmp
-        tmp_i = p.perm[order]
-        p.perm[:] = tmp_i
-        tmp_c = p.collisions[order]
-        p.collisions[:] = tmp_c
-        tmp_t = p.last_collision[order]
-        p.last_collision[:] = tmp_t
-        tmp_i = p.last_partner[order]
-        p.last_partner[:] = tmp_i
+        _permute(p.x, p.v, p.disp, p.perm, p.collisions, p.last_collision, p.last_partner,
+                 sort_order(p.x, cfg.L, cfg.n_cells))
     p.count[:] = 0
     nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells)
     acc.n_overflows[0] += n_over
