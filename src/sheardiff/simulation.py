@@ -351,11 +351,16 @@ class Simulation:
         its samplers also take their samples (every ``sample_steps``, counted from the window's
         start), from the same kernel calls (states every ``gcd(chunk, sample_steps)`` steps)."""
         traj = self.trajectory if self.trajectory is not None and self.trajectory.phase == "transient" else None
+        from .sim.records import SNAPSHOT_BYTES_PER_PARTICLE
+
         unit = self.chunk if self.window_step is None else math.gcd(self.chunk, self.sample_steps)
         per_chunk = self.chunk // unit
+        # pieces of at most TRANSIENT_PIECE_STATES states and SNAPSHOT_BUDGET_BYTES of snapshots:
+        # a piece's states are held until its samples have been taken
+        per_piece = min(TRANSIENT_PIECE_STATES, SNAPSHOT_BUDGET_BYTES // (SNAPSHOT_BYTES_PER_PARTICLE * self.params.N))
         left = int(n_chunks)
-        while left > 0:  # (pieces of at most TRANSIENT_PIECE_STATES states: their snapshots stay in memory)
-            k = min(left, max(1, TRANSIENT_PIECE_STATES // per_chunk))
+        while left > 0:
+            k = min(left, max(1, per_piece // per_chunk))
             left -= k
             samples = []
             for st in self._advance_sampled(k * per_chunk, unit):
