@@ -53,6 +53,8 @@ RUN_OUTPUTS = (
     Output("steps", (), "1", "time steps taken, transient included", summary="steps"),
     Output("total_time", (), "1/gamma", "simulated time, transient included", summary="time"),
     Output("max_overlap", (), "a", "largest overlap 2a - |r| ever seen", summary="max_overlap"),
+    Output("total_collisions", (), "1", "collisions of the whole run, transient included (n_collisions: the "
+           "window's)", summary="total_collisions"),
     Output("wall_time_s", (), "s", "wall time of the run", summary="wall_time_s"),
     Output("t_steady", (), "1/gamma", "end of the transient (start of the plateau)", summary="t_steady"),
     Output("window_start", (), "1/gamma",
@@ -525,6 +527,7 @@ class Simulation:
         results.update({
             "N": int(p.N), "phi_realised": float(p.phi_realised), "dt": float(p.dt), "steps": int(st.step),
             "total_time": float(st.time), "max_overlap": float(st.max_overlap), "wall_time_s": float(wall_time_s),
+            "total_collisions": int(st.n_collisions),
             "t_steady": self.t_steady, "window_start": float(self.ref_time),
             "averaging_time": float(st.time - self.ref_time), "steady": bool(self.steady),
             "sample_interval": float(self.ctx.sample_interval), "resumed_from_time": self.resumed_from_time,

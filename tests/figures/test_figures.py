@@ -194,6 +194,22 @@ def test_report_compares_collisions_with_encounters_per_point(study):
         assert tau_e >= tau_c * (1 - 1e-9) and ratio >= 1.0
 
 
+def test_report_gives_the_whole_run_cost_per_collision(study):
+    """The cost table's microseconds per collision are the runs' wall time over their collisions,
+    transient included (which are at least the window's)."""
+    if not HAVE_ENGINE:
+        pytest.skip("synthetic runs have no collision totals")
+    part = render(study).split("## Cost of the runs")[1].split("\n## ")[0]
+    rows = [ln for ln in part.splitlines() if re.match(r"^\| (10|3\.5|1) \| 0\.\d+ \|", ln)]
+    assert len(rows) == len(study.runs)
+    for ln in rows:
+        cells = [float(c) for c in ln.strip("|").split("|")]
+        collisions, wall, us = cells[4], cells[5], cells[6]
+        assert us == pytest.approx(1e6 * wall / collisions, rel=1e-2)  # (printed to 3-4 digits)
+    runs = study.runs
+    assert (runs.total_collisions.astype(float) >= runs.n_collisions.astype(float)).all()
+
+
 def test_figures_cli_writes_eighteen_files_and_report(tiny_store, tmp_path):
     res = CliRunner().invoke(main, ["figures", "--store", str(tiny_store), "--out", str(tmp_path / "f")])
     assert res.exit_code == 0, res.output

@@ -91,6 +91,27 @@ def encounter_section(pts) -> list[str]:
                    rows), ""]
 
 
+def cost_section(runs) -> list[str]:
+    """Wall time of every run against the collisions it simulated (transient included): the
+    whole-run cost per collision of the speed target (benchmarks/README.md). Runs stored before
+    the ``total_collisions`` key are left out."""
+    if "total_collisions" not in runs or "wall_time_s" not in runs:
+        return []
+    q = runs[np.isfinite(runs["total_collisions"].astype(float)) & (runs["total_collisions"].astype(float) > 0)]
+    if q.empty:
+        return []
+    rows = []
+    for _, r in q.sort_values(["St", "phi"], ascending=[False, True]).iterrows():
+        wall, n = float(r.wall_time_s), float(r.total_collisions)
+        rows.append([_f(r.St), _f(r.phi, 3), _f(r.N, 6), _f(r.time), f"{n:.4g}", _f(wall, 3), _f(1e6 * wall / n, 3)])
+    wall, n = float(q.wall_time_s.astype(float).sum()), float(q.total_collisions.astype(float).sum())
+    return ["## Cost of the runs", "",
+            "Wall time of each run (drag, shear and sampling included) against every collision it "
+            f"simulated, transient included. All {len(q)} runs: {wall:.4g} s for {n:.4g} collisions, "
+            f"{1e6 * wall / n:.3g} us per collision (runs of a sweep share the machine's cores).", "",
+            _table(["St", "phi", "N", "simulated time", "collisions", "wall (s)", "us per collision"], rows), ""]
+
+
 def homogeneity_section(runs) -> list[str]:
     """Report lines on the profiles across x2: every run whose density or velocity profile left
     the homogeneous state (``homogeneous = 0``, :class:`sheardiff.samplers.Profiles`) is named."""
@@ -193,6 +214,7 @@ def render(study, figures=()) -> str:
     from .report_offdiagonal import offdiagonal_section
     lines += [offdiagonal_section(study), box_size_section(study)]
     lines += encounter_section(pts)
+    lines += cost_section(study.runs)
     lines += homogeneity_section(study.runs)
     if figures:
         lines += ["## Figures", ""] + [f"- [{Path(p).name}]({Path(p).name})" for p in figures
