@@ -34,16 +34,15 @@ __all__ = ["MultiTau", "MultiTauView"]
 
 
 @njit(**REDUCTION_FLAGS)
-def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, P, C, n_groups, spp, spc, scc):
-    """Add the products of the new sample ``(P, C)`` with the ring ``(ring_p, ring_c)`` of one level.
+def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, n_groups, spp, spc, scc):
+    """Add the products of the newest sample, already in slot ``head`` of one level's ring, with
+    the ring's samples of lags ``j_first <= j <= n_lags`` (slot ``(head - j) mod B``).
 
-    ring_p, ring_c : (B, 3, M) earlier samples, component-major, newest at ``head - 1`` (size 0 in
-        axis 2 = absent). [a], [gamma a]
-    P, C : (3, M) the new sample (size 0 in axis 1 = absent). [a], [gamma a]
+    ring_p, ring_c : (B, 3, M) samples, component-major (size 0 in axis 2 = absent). [a], [gamma a]
     spp : (B, G, 3, 3) sums of dP_a dP_b (upper triangle). [a^2]
     spc : (B, G, 3, 3) sums of dP_a C_b(t0). [gamma a^2]
     scc : (B, G, 3, 3) sums of C_a(t0) C_b(t). [(gamma a)^2]
-    Lag ``j = 0`` pairs the sample with itself (only ``scc`` is non-zero there).
+    Lag ``j = 0`` pairs the sample with itself (``dP = 0``: only ``scc`` is added there).
 
     One loop over the particles of a group per lag and group, its 24 sums in registers, on
     contiguous rows (the component-major layout), that LLVM vectorises: the additions are
@@ -51,10 +50,10 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, P, C, n_groups, spp
     last place. The particle bounds are unsigned: numba then indexes without the negative-index
     wrap-around, which would keep the loop scalar.
     """
-    has_p = P.shape[1] > 0
-    has_c = C.shape[1] > 0
+    has_p = ring_p.shape[2] > 0
+    has_c = ring_c.shape[2] > 0
     B = ring_p.shape[0] if has_p else ring_c.shape[0]
-    M = P.shape[1] if has_p else C.shape[1]
+    M = ring_p.shape[2] if has_p else ring_c.shape[2]
     for j in range(j_first, n_lags + 1):
         slot = (head - j) % B
         for g in range(n_groups):
@@ -63,32 +62,15 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, P, C, n_groups, spp
             a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
             m0 = m1 = m2 = m3 = m4 = m5 = 0.0
             x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = x8 = 0.0
-            if j == 0:
+            for p in range(p0, p1):
+                o0 = o1 = o2 = 0.0
                 if has_c:
-                    for p in range(p0, p1):
-                        c0 = C[0, p]
-                        c1 = C[1, p]
-                        c2 = C[2, p]
-                        a0 += c0 * c0
-                        a1 += c0 * c1
-                        a2 += c0 * c2
-                        a3 += c1 * c0
-                        a4 += c1 * c1
-                        a5 += c1 * c2
-                        a6 += c2 * c0
-                        a7 += c2 * c1
-                        a8 += c2 * c2
-            elif has_c and has_p:
-                for p in range(p0, p1):
-                    c0 = C[0, p]
-                    c1 = C[1, p]
-                    c2 = C[2, p]
+                    c0 = ring_c[head, 0, p]
+                    c1 = ring_c[head, 1, p]
+                    c2 = ring_c[head, 2, p]
                     o0 = ring_c[slot, 0, p]
                     o1 = ring_c[slot, 1, p]
                     o2 = ring_c[slot, 2, p]
-                    d0 = P[0, p] - ring_p[slot, 0, p]
-                    d1 = P[1, p] - ring_p[slot, 1, p]
-                    d2 = P[2, p] - ring_p[slot, 2, p]
                     a0 += o0 * c0
                     a1 += o0 * c1
                     a2 += o0 * c2
@@ -98,6 +80,10 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, P, C, n_groups, spp
                     a6 += o2 * c0
                     a7 += o2 * c1
                     a8 += o2 * c2
+                if has_p:
+                    d0 = ring_p[head, 0, p] - ring_p[slot, 0, p]
+                    d1 = ring_p[head, 1, p] - ring_p[slot, 1, p]
+                    d2 = ring_p[head, 2, p] - ring_p[slot, 2, p]
                     m0 += d0 * d0
                     m1 += d0 * d1
                     m2 += d0 * d2
@@ -113,34 +99,6 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, P, C, n_groups, spp
                     x6 += d2 * o0
                     x7 += d2 * o1
                     x8 += d2 * o2
-            elif has_c:
-                for p in range(p0, p1):
-                    c0 = C[0, p]
-                    c1 = C[1, p]
-                    c2 = C[2, p]
-                    o0 = ring_c[slot, 0, p]
-                    o1 = ring_c[slot, 1, p]
-                    o2 = ring_c[slot, 2, p]
-                    a0 += o0 * c0
-                    a1 += o0 * c1
-                    a2 += o0 * c2
-                    a3 += o1 * c0
-                    a4 += o1 * c1
-                    a5 += o1 * c2
-                    a6 += o2 * c0
-                    a7 += o2 * c1
-                    a8 += o2 * c2
-            else:
-                for p in range(p0, p1):
-                    d0 = P[0, p] - ring_p[slot, 0, p]
-                    d1 = P[1, p] - ring_p[slot, 1, p]
-                    d2 = P[2, p] - ring_p[slot, 2, p]
-                    m0 += d0 * d0
-                    m1 += d0 * d1
-                    m2 += d0 * d2
-                    m3 += d1 * d1
-                    m4 += d1 * d2
-                    m5 += d2 * d2
             if has_c:
                 scc[j, g, 0, 0] += a0
                 scc[j, g, 0, 1] += a1
@@ -255,7 +213,7 @@ class MultiTau:
             self._first = (P.copy(), C.copy())
             self._add_level()
             lev = self._levels[0]
-            _accumulate_level(lev["P"], lev["C"], 0, 0, 0, P, C, self.n_groups, lev["pp"], lev["pc"], lev["cc"])
+            _accumulate_level(lev["P"], lev["C"], 0, 0, 0, self.n_groups, lev["pp"], lev["pc"], lev["cc"])
             lev["count"][0] += 1
             self.n_samples = 1
             return self
@@ -266,15 +224,17 @@ class MultiTau:
             lev = self._levels[k]
             n_lags = min(lev["stored"], B - 1)
             j_first = self._j_first(k)
+            # the sample takes the slot of the oldest (lag B, never used); lag j is then slot head - j
+            head = lev["head"]
+            if self.displacement:
+                lev["P"][head] = P
+            if self.velocity:
+                lev["C"][head] = C
             if n_lags >= j_first:
-                _accumulate_level(lev["P"], lev["C"], lev["head"], j_first, n_lags, P, C, self.n_groups,
+                _accumulate_level(lev["P"], lev["C"], head, j_first, n_lags, self.n_groups,
                                   lev["pp"], lev["pc"], lev["cc"])
                 lev["count"][j_first: n_lags + 1] += 1
-            if self.displacement:
-                lev["P"][lev["head"]] = P
-            if self.velocity:
-                lev["C"][lev["head"]] = C
-            lev["head"] = (lev["head"] + 1) % B
+            lev["head"] = (head + 1) % B
             lev["stored"] += 1
             k += 1
             stride *= m

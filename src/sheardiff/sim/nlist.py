@@ -279,7 +279,17 @@ def _cell_index(y1, y2, y3, w, nc):
 # compiled code is a reference-count update (an atomic), which in a hot loop costs more than
 # the loop's arithmetic. Records are unpacked once per call of relist/rebuild.
 @njit(inline="always", **JIT_FLAGS)
-def _cell_insert(head, nxt, prv, cell_of, i, c):
+def _cell_move(head, nxt, prv, cell_of, i, c):
+    """Move particle ``i`` out of its cell's doubly linked list into the head of cell ``c``."""
+    c_old = cell_of[i]
+    a = prv[i]
+    b = nxt[i]
+    if a >= 0:
+        nxt[a] = b
+    else:
+        head[c_old] = b
+    if b >= 0:
+        prv[b] = a
     h = head[c]
     nxt[i] = h
     prv[i] = -1
@@ -287,19 +297,6 @@ def _cell_insert(head, nxt, prv, cell_of, i, c):
         prv[h] = i
     head[c] = i
     cell_of[i] = c
-
-
-@njit(inline="always", **JIT_FLAGS)
-def _cell_remove(head, nxt, prv, cell_of, i):
-    c = cell_of[i]
-    a = prv[i]
-    b = nxt[i]
-    if a >= 0:
-        nxt[a] = b
-    else:
-        head[c] = b
-    if b >= 0:
-        prv[b] = a
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -389,21 +386,17 @@ def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def _drop(nbr, nn, j, i):
-    """Remove ``i`` from the row of ``j`` (order not kept)."""
-    n = nn[j]
-    for k in range(n):
-        if nbr[j, k] == i:
-            nbr[j, k] = nbr[j, n - 1]
-            nn[j] = n - 1
-            return
-
-
-@njit(inline="always", **JIT_FLAGS)
 def detach(nbr, nn, i):
-    """Remove ``i`` from the rows of all its neighbours and empty its own row."""
+    """Remove ``i`` from the rows of all its neighbours (order not kept) and empty its own row
+    (the removal written into the loop: a helper per neighbour would pay reference counts)."""
     for k in range(nn[i]):
-        _drop(nbr, nn, nbr[i, k], i)
+        j = nbr[i, k]
+        n = nn[j]
+        for kk in range(n):
+            if nbr[j, kk] == i:
+                nbr[j, kk] = nbr[j, n - 1]
+                nn[j] = n - 1
+                break
     nn[i] = 0
 
 
@@ -450,108 +443,25 @@ def relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta
     ``-(m + 1)`` when they do not fit the capacity: then ``i`` is detached and re-referenced, its
     neighbours are in ``cand[:m]``, and the caller grows the list and :func:`attach`-es them.
 
-    Inlined into the drift, and its steps written out (:func:`detach`, :func:`_cell_remove`,
-    :func:`_cell_insert`, :func:`neighbours_of`, :func:`attach` in that order, the same
-    arithmetic): a helper taking arrays pays their reference counts at every call
-    (:func:`.box.wrap_point`), and a shell event would make a dozen such calls."""
-    # detach: i leaves the rows of its neighbours (order not kept) and its own row empties
-    for k in range(nn[i]):
-        j = nbr[i, k]
-        n = nn[j]
-        for kk in range(n):
-            if nbr[j, kk] == i:
-                nbr[j, kk] = nbr[j, n - 1]
-                nn[j] = n - 1
-                break
-    nn[i] = 0
+    Inlined into the drift: :func:`detach`, :func:`_cell_move`, :func:`neighbours_of` and
+    :func:`attach`, one call each. A helper taking arrays pays their reference counts at every
+    call (:func:`.box.wrap_point`), so the loops inside these steps call none (``detach`` once
+    called a helper per neighbour: ~150 ns more per shell event, ``benchmarks/relist.py``)."""
+    detach(nbr, nn, i)
     y1, y2, y3 = frozen_point(x[i, 0], x[i, 1], x[i, 2], s, delta_b, L)
     yhat[i, 0] = y1
     yhat[i, 1] = y2
     yhat[i, 2] = y3
-    w = L / nc
-    c = _cell_index(y1, y2, y3, w, nc)
+    c = _cell_index(y1, y2, y3, L / nc, nc)
     if c != cell_of[i]:
-        # out of its old cell's list, into the head of the new one
-        c_old = cell_of[i]
-        a = prv[i]
-        b = nxt[i]
-        if a >= 0:
-            nxt[a] = b
-        else:
-            head[c_old] = b
-        if b >= 0:
-            prv[b] = a
-        h = head[c]
-        nxt[i] = h
-        prv[i] = -1
-        if h >= 0:
-            prv[h] = i
-        head[c] = i
-        cell_of[i] = c
+        _cell_move(head, nxt, prv, cell_of, i, c)
     for d in range(3):
         pref[i, d] = disp[i, d]
     q[i] = 0.0
     n_relist[0] += 1
-    # the new neighbours (neighbours_of, same stencil and order)
-    tol = 1e-9 * L
-    cy = _bin(y2, w, nc)
-    cz = _bin(y3, w, nc)
-    y_lo, y_hi = _face_gaps(y2, cy, w, tol)
-    z_lo, z_hi = _face_gaps(y3, cz, w, tol)
-    R2 = R * R
-    m = 0
-    for dy in range(-1, 2):
-        gy = _gap2(dy, y_lo, y_hi)
-        if gy >= R2:
-            continue
-        ry = cy + dy
-        u = y1
-        if ry >= nc:
-            ry -= nc
-            u = y1 - delta_b
-        elif ry < 0:
-            ry += nc
-            u = y1 + delta_b
-        u -= math.floor(u / L) * L
-        cx = _bin(u, w, nc)
-        x_lo, x_hi = _face_gaps(u, cx, w, tol)
-        for dx in range(-1, 2):
-            gxy = gy + _gap2(dx, x_lo, x_hi)
-            if gxy >= R2:
-                continue
-            rx = cx + dx
-            if rx >= nc:
-                rx -= nc
-            elif rx < 0:
-                rx += nc
-            row = (rx * nc + ry) * nc
-            for dz in range(-1, 2):
-                if gxy + _gap2(dz, z_lo, z_hi) >= R2:
-                    continue
-                rz = cz + dz
-                if rz >= nc:
-                    rz -= nc
-                elif rz < 0:
-                    rz += nc
-                j = head[row + rz]
-                while j >= 0:
-                    r1, r2, r3, k2 = min_image(y1 - yhat[j, 0], y2 - yhat[j, 1], y3 - yhat[j, 2], delta_b, L)
-                    cand[m] = j
-                    m += (r1 * r1 + r2 * r2 + r3 * r3 < R2) & (j != i)
-                    j = nxt[j]
-    # attach (nothing written when a row would overflow)
-    cap = nbr.shape[1]
-    if m > cap:
+    m = neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand)
+    if attach(nbr, nn, i, cand, m) == LIST_OVERFLOW:
         return -(m + 1)
-    for k in range(m):
-        if nn[cand[k]] >= cap:
-            return -(m + 1)
-    for k in range(m):
-        j = cand[k]
-        nbr[i, k] = j
-        nbr[j, nn[j]] = i
-        nn[j] += 1
-    nn[i] = m
     return m
 
 
@@ -618,7 +528,7 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
             pref[i, d] = disp[i, d]
         q[i] = 0.0
         nn[i] = 0
-    # _cell_insert written out (a helper taking the arrays costs ~30 ns per particle in reference
+    # the cell insertion written out (a helper taking the arrays costs ~30 ns per particle in reference
     # counts here); backwards, so that every cell lists its particles in index order
     for i in range(N - 1, -1, -1):
         c = _cell_index(yhat[i, 0], yhat[i, 1], yhat[i, 2], w, nc)
