@@ -6,6 +6,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from sheardiff.params import ParameterError
@@ -110,6 +111,10 @@ def test_an_early_window_is_kept_on_the_plateau_and_resumes_from_a_checkpoint(tm
     resumed = Simulation.load(path, spec).run().summary()
     assert plain["t_steady"] <= plain["window_start"] < confirmed
     assert res.diagnostics["averaging_time"] == pytest.approx(plain["time"] - plain["window_start"], abs=1e-9)
+    # the kept window's samples are equally spaced from its start, across the confirmation
+    t = np.asarray(res.values["time"])
+    assert t[0] == pytest.approx(plain["window_start"], abs=1e-12) and t[0] < confirmed < t[-1]
+    np.testing.assert_allclose(np.diff(t), res.diagnostics["sample_interval"], rtol=1e-9)
     for k in plain:
         if k not in VOLATILE:
             assert resumed[k] == plain[k], k

@@ -173,14 +173,19 @@ class Simulation:
         dt = self.params.dt
         return max(1, int(interval / dt)) if math.isfinite(interval) else UNKNOWN_INTERVAL_STEPS
 
+    def _states_per_call(self) -> int:
+        """Sample states whose snapshots fit :data:`SNAPSHOT_BUDGET_BYTES` (at least one). [-]"""
+        from .sim.records import SNAPSHOT_BYTES_PER_PARTICLE
+
+        return max(1, SNAPSHOT_BUDGET_BYTES // (SNAPSHOT_BYTES_PER_PARTICLE * self.params.N))
+
     def _advance_sampled(self, n_samples, steps_per_sample):
         """Advance ``n_samples`` intervals of ``steps_per_sample`` steps; returns the state after
         each (from the kernel's snapshots: as many samples per kernel call as
         :data:`SNAPSHOT_BUDGET_BYTES` allows) and notes their collision counts."""
         from .sim import engine
-        from .sim.records import SNAPSHOT_BYTES_PER_PARTICLE
 
-        per_call = max(1, SNAPSHOT_BUDGET_BYTES // (SNAPSHOT_BYTES_PER_PARTICLE * self.params.N))
+        per_call = self._states_per_call()
         states = []
         left = int(n_samples)
         while left > 0:
@@ -343,23 +348,16 @@ class Simulation:
         self._held_transient = []  # (covered by the window's frames)
         return True
 
-    def _trajectory_stride(self) -> int:
-        """Samples between two frames of the averaging window (as :meth:`.trajectory.Trajectory.begin`)."""
-        interval = self.ctx.sample_interval
-        return max(1, int(round(self.trajectory.every / interval))) if interval > 0 else 1
-
     def _advance_transient(self, n_chunks):
         """Advance ``n_chunks`` chunks, recording ``T`` after each; while an early window is open
         its samplers also take their samples (every ``sample_steps``, counted from the window's
         start), from the same kernel calls (states every ``gcd(chunk, sample_steps)`` steps)."""
         traj = self.trajectory if self.trajectory is not None and self.trajectory.phase == "transient" else None
-        from .sim.records import SNAPSHOT_BYTES_PER_PARTICLE
-
         unit = self.chunk if self.window_step is None else math.gcd(self.chunk, self.sample_steps)
         per_chunk = self.chunk // unit
-        # pieces of at most TRANSIENT_PIECE_STATES states and SNAPSHOT_BUDGET_BYTES of snapshots:
-        # a piece's states are held until its samples have been taken
-        per_piece = min(TRANSIENT_PIECE_STATES, SNAPSHOT_BUDGET_BYTES // (SNAPSHOT_BYTES_PER_PARTICLE * self.params.N))
+        # pieces of at most TRANSIENT_PIECE_STATES states and of the snapshot budget: a piece's
+        # states are held until its samples have been taken
+        per_piece = min(TRANSIENT_PIECE_STATES, self._states_per_call())
         left = int(n_chunks)
         while left > 0:
             k = min(left, max(1, per_piece // per_chunk))
@@ -371,23 +369,30 @@ class Simulation:
                 if st.step % self.chunk == 0:
                     if traj is not None and self.window_step is None:
                         traj.step(st)
-                    elif traj is not None:  # held back: the window's own frames may replace them
-                        traj.count += 1
-                        if traj.count % traj.stride == 0:
-                            self._held_transient.append(st)
+                    elif traj is not None and traj.due():  # held back: the window's frames may replace it
+                        self._held_transient.append(st)
                     self.t_rec.append(st.time)
                     self.T_rec.append(self._temperature(st))
                     self.nc_rec.append(st.n_collisions)
-            if samples:
-                frames = self._frames(samples)
-                for s in self.samplers:
-                    s.sample_batch(frames)
-                if self.trajectory is not None:  # the window's frames, written if the window is kept
-                    stride = self._trajectory_stride()
-                    for j, st in enumerate(samples):
-                        if (self.n_samples + j) % stride == 0:
-                            self._window_frames.append(st)
-                self.n_samples += len(samples)
+            self._take_samples(samples)
+
+    def _take_samples(self, states):
+        """The window's samplers take the consecutive sample ``states``; so does a trajectory: at
+        once in the averaging phase, and while an early window is open by holding back the states
+        of the window's frames (written if the window is kept)."""
+        if not states:
+            return
+        frames = self._frames(states)
+        for s in self.samplers:
+            s.sample_batch(frames)
+        traj = self.trajectory
+        if traj is not None and self.phase == "averaging":
+            for st in states:
+                traj.step(st)
+        elif traj is not None:
+            stride = traj.stride_for(self.ctx.sample_interval)
+            self._window_frames.extend(st for j, st in enumerate(states) if (self.n_samples + j) % stride == 0)
+        self.n_samples += len(states)
 
     def _to_sample_boundary(self):
         """Advance a kept early window to its next sample (the transient ends on a chunk, the
@@ -395,13 +400,7 @@ class Simulation:
         r = (-(int(self.state.step) - self.window_step)) % self.sample_steps
         if r == 0:
             return
-        states = self._advance_sampled(1, r)
-        frames = self._frames(states)
-        for s in self.samplers:
-            s.sample_batch(frames)
-        if self.trajectory is not None and self.n_samples % self._trajectory_stride() == 0:
-            self._window_frames.append(states[0])
-        self.n_samples += 1
+        self._take_samples(self._advance_sampled(1, r))
 
     def _open_window(self, idx):
         """Open the averaging window at the current state (fresh samplers), the plateau taken to
@@ -433,14 +432,7 @@ class Simulation:
         t_cap = math.inf if p.max_time is None else float(p.max_time)
         if math.isfinite(t_cap):
             n = min(n, max(1, math.ceil((t_cap - self.state.time) / interval - 1e-9)))
-        states = self._advance_sampled(n, self.sample_steps)
-        frames = self._frames(states)
-        for s in self.samplers:
-            s.sample_batch(frames)
-        if self.trajectory is not None:
-            for st in states:
-                self.trajectory.step(st)
-        self.n_samples += n
+        self._take_samples(self._advance_sampled(n, self.sample_steps))
         cpp = self._coll_per_particle(self.state.n_collisions - self.ref_nc)
         bar.set(desc="averaging", n=cpp, t=self.state.time)
         if self.state.time >= t_cap:

@@ -193,7 +193,7 @@ class Trajectory:
         self.L, self.shear_rate = float(params.L), float(params.shear_rate)
         self.phase = phase
         self.interval = float(interval)
-        self.stride = max(1, int(round(self.every / self.interval))) if self.interval > 0 else 1
+        self.stride = self.stride_for(self.interval)
         self.count = 0
         if expected_duration is not None and math.isfinite(expected_duration) and not self.warned:
             frames = self.n_frames + int(expected_duration / (self.stride * self.interval)) + 1
@@ -207,13 +207,21 @@ class Trajectory:
         self._update(state)
         self._write(state)
 
+    def stride_for(self, interval: float) -> int:
+        """Samples between two frames for samples ``interval`` apart (about ``every``). [-]"""
+        return max(1, int(round(self.every / interval))) if interval > 0 else 1
+
+    def due(self) -> bool:
+        """Count one sample of the current phase; True when it is the sample of a frame."""
+        self.count += 1
+        return self.count % self.stride == 0
+
     def step(self, state) -> None:
         """One sample of the current phase; writes a frame every ``stride`` samples."""
         if self.phase is None:
             return
         self._update(state)
-        self.count += 1
-        if self.count % self.stride == 0:
+        if self.due():
             self._write(state)
 
     @staticmethod

@@ -94,6 +94,7 @@ def test_the_plateau_candidate_of_a_growth_sits_at_the_end_of_its_range():
     i = plateau_candidate(y)
     m = y.size // 5
     assert i == (int(np.ceil(2.0 * m / 3.0)) - 1) * 5
+    assert t[i] > 0.5 * t[-1]  # a growth never gives an early plateau start
 
 
 def test_a_series_shorter_than_two_batches_has_no_candidate():
