@@ -101,10 +101,19 @@ def test_shell_width_scales_with_the_shear_rate_as_a_length():
         assert _width(St, phi, shear_rate=2.0) == pytest.approx(_width(St, phi), rel=1e-9)
 
 
-def test_without_shear_the_shell_width_is_the_engines_own():
+def test_without_shear_the_shell_width_is_the_free_path_term_alone():
+    """No strain horizon, so no excursion bound: ``clip(a + b lambda)`` at any T0 and St, the
+    same width as the sheared rule gives where the free path is the smaller term."""
     from sheardiff.sim import nlist
 
-    assert _width(math.inf, 0.3, shear_rate=0.0, T0=1.0) == nlist.default_shell_width(0.3)
+    a, b = settings.SHELL_FREE_PATH
+    lo, hi = settings.SHELL_WIDTH_BOUNDS
+    for phi in (0.05, 0.15, 0.3, 0.45):
+        want = min(max(a + b * nlist.mean_free_path(phi), lo), hi)
+        for St, T0 in ((math.inf, 1.0), (math.inf, 100.0), (2.0, 1.0)):
+            assert _width(St, phi, shear_rate=0.0, T0=T0) == pytest.approx(want, rel=1e-12)
+    assert _width(math.inf, 0.05, shear_rate=0.0, T0=1.0) == hi  # a dilute gas: long free paths
+    assert _width(math.inf, 0.45, shear_rate=0.0, T0=1.0) == pytest.approx(_width(10.0, 0.45), rel=1e-12)
 
 
 def test_shell_width_is_filled_by_the_rule_and_an_explicit_one_is_checked():

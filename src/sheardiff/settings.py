@@ -88,7 +88,10 @@ MAX_STRAIN_PER_STEP = 0.125
 #: prediction pass. Measured at the 12 points St 1, 3.5, 5, 10 x phi 0.05, 0.15, 0.30 (L 48,
 #: widths 0.1-1.8; benchmarks/shell_width.py): the best width is 0.2 at St 1 (quenched; 1.4-2.6x
 #: faster per collision than 0.9), 0.5 at phi 0.30, ~0.9 at phi 0.15 and 1.3-1.8 at St 5-10,
-#: phi 0.05. Without shear the engine's own width (the mean free path clipped to [0.8, 0.9]). [-, a]
+#: phi 0.05. Without shear (no strain horizon) the free-path term alone: in equilibrium at N 4000
+#: (engine.advance, CPU us per collision, this width against the engine's own 0.8-0.9) 6.37
+#: against 7.64 at phi 0.05 (width 1.5), 2.17 against 2.29 at phi 0.30 (0.52), 1.86 against 2.54
+#: at phi 0.45 (0.41), engine.advance from edmd_peer.py's seeded states, 2026-12-16. [-, a]
 SHELL_EXCURSION_FACTOR = 3.0
 SHELL_FREE_PATH = (0.35, 0.55)
 SHELL_WIDTH_BOUNDS = (0.2, 1.5)
@@ -171,14 +174,15 @@ def shell_width(*, St: float, phi: float, e: float, shear_rate: float, T0: float
     """
     from sheardiff.sim import nlist
 
-    if not shear_rate > 0:
-        return float(nlist.default_shell_width(phi))
-    from sheardiff import theory
-
-    T = float(theory.a_priori_temperature(St, phi, e, shear_rate, T0))
-    excursion = math.sqrt(3.0 * max(T, 0.0)) * nlist.strain_horizon(phi, shear_rate) / shear_rate
     a, b = SHELL_FREE_PATH
-    delta = min(SHELL_EXCURSION_FACTOR * excursion, a + b * nlist.mean_free_path(phi))
+    delta = a + b * nlist.mean_free_path(phi)
+    if shear_rate > 0:
+        from sheardiff import theory
+
+        T = float(theory.a_priori_temperature(St, phi, e, shear_rate, T0))
+        excursion = math.sqrt(3.0 * max(T, 0.0)) * nlist.strain_horizon(phi, shear_rate) / shear_rate
+        delta = min(SHELL_EXCURSION_FACTOR * excursion, delta)
+    # (without shear there is no strain horizon, so no excursion bound: the free-path term alone)
     lo, hi = SHELL_WIDTH_BOUNDS
     return float(min(max(delta, lo), hi))
 

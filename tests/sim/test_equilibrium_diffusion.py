@@ -5,6 +5,9 @@ Elastic hard spheres without drag or shear (T0 = 1), N ~ 1000: the MSD's D over 
 Wainwright 1970; Erpenbeck & Wood 1991), ``sheardiff.theory.correlated_motion_factor``, within
 3 standard errors plus 3 % (the fit's own scatter and the finite-size effect: a Yeh-Hummer
 estimate of ``D_inf - D_N`` is a few per cent of D_E at these N; docs/theory.md, section 5b).
+The standard error is the run's own error of D doubled: one run's error understates the
+seed-to-seed scatter (phi 0.2, L 28, seeds 3-5, two shell widths each: ratios 1.182-1.278, a
+standard deviation of 0.037 against errors of 0.014-0.020).
 About 5-8 s per density."""
 import math
 
@@ -25,7 +28,7 @@ def test_equilibrium_self_diffusion_matches_published_hard_sphere_md(phi, L):
     assert r.diagnostics["diffusive"] and 900 < s["N"] < 1100
     D_enskog = math.sqrt(math.pi * s["T"]) / (8 * s["phi"] * float(g0(s["phi"], "carnahan-starling")))
     ratio = np.trace(np.asarray(s["D"])) / 3 / D_enskog
-    err = math.sqrt(np.sum(np.diag(np.asarray(s["D_err"])) ** 2)) / 3 / D_enskog
+    err = 2.0 * math.sqrt(np.sum(np.diag(np.asarray(s["D_err"])) ** 2)) / 3 / D_enskog  # see above
     expected = float(correlated_motion_factor(s["phi"]))
     assert abs(ratio - expected) < 3 * err + 0.03, (ratio, err, expected)
     # and it is not Enskog at phi >= 0.2 (the correlated-motion excess is resolved)

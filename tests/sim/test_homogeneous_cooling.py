@@ -28,7 +28,9 @@ def test_cooling_follows_haff_law_with_the_enskog_rate(phi):
     p, t, T, _ = cooling_record(phi, 0.9, N=4000)
     ratio, worst = haff_fit(p, t, T, 0.9)
     assert ratio == pytest.approx(1.0, abs=0.04)
-    assert worst < 0.05
+    # the largest deviation over the record is one trajectory's: at phi 0.25, seeds 0-3, shell widths
+    # 0.3-1.2 (the same physics, chaotically different trajectories) it ranged 0.025-0.061
+    assert worst < 0.07
 
 
 def test_cooling_per_collision_is_one_minus_e2_over_three():
