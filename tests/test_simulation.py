@@ -118,3 +118,73 @@ def test_an_early_window_is_kept_on_the_plateau_and_resumes_from_a_checkpoint(tm
     for k in plain:
         if k not in VOLATILE:
             assert resumed[k] == plain[k], k
+
+
+def _volatile_free(summary):
+    return {k: v for k, v in summary.items() if k not in VOLATILE}
+
+
+def test_the_samplers_in_a_second_thread_give_the_result_of_one_thread_to_the_bit(tmp_path, monkeypatch):
+    """The samplers take the samples of one kernel call while the engine computes the next: the
+    same samples in the same order, so the same summary, series and trajectory (an early window
+    that is kept, many kernel calls, a trajectory with its transient); and they did run beside
+    the engine, in the second thread."""
+    import threading
+
+    import sheardiff.simulation as simulation
+    from sheardiff.samplers import default_samplers
+    from sheardiff.trajectory import Trajectory
+
+    gsd_hoomd = pytest.importorskip("gsd.hoomd")
+    spec = RunSpec.from_inputs(dict(St=3.5, phi=0.2, L=12, collisions_per_particle=50, seed=0, dt_rule="paper"))
+    monkeypatch.setattr(simulation, "SNAPSHOT_BUDGET_BYTES", 200_000)  # several kernel calls per batch
+    runs, threads = {}, set()
+    for threaded in (False, True):
+        samplers = default_samplers(spec.control)
+        first = type(samplers[0])
+        take = first.sample_batch
+
+        def noting(self, frames, take=take):
+            threads.add((threaded, threading.current_thread().name))
+            return take(self, frames)
+
+        monkeypatch.setattr(first, "sample_batch", noting)
+        path = tmp_path / f"{threaded}.gsd"
+        res = Simulation(spec, samplers).run(analysis_thread=threaded,
+                                             trajectory=Trajectory(path, every=0.1, transient=True))
+        with gsd_hoomd.open(path, "r") as f:
+            frames = [(f[i].log["sheardiff/time"][0], f[i].particles.position.copy()) for i in range(len(f))]
+        runs[threaded] = (res, frames)
+        monkeypatch.setattr(first, "sample_batch", take)
+    (a, fa), (b, fb) = runs[False], runs[True]
+    assert a.summary()["t_steady"] <= a.summary()["window_start"]
+    assert _volatile_free(a.summary()) == _volatile_free(b.summary())
+    for name, values in a.values.items():
+        if name in VOLATILE:
+            continue
+        np.testing.assert_array_equal(np.asarray(values), np.asarray(b.values[name]), err_msg=name)
+    assert len(fa) == len(fb) > 10
+    for (ta, xa), (tb, xb) in zip(fa, fb):
+        assert ta == tb
+        np.testing.assert_array_equal(xa, xb)
+    names = {name for threaded, name in threads if threaded}
+    assert names and all(n.startswith("sheardiff-samplers") for n in names)
+    assert {name for threaded, name in threads if not threaded} == {threading.main_thread().name}
+
+
+def test_a_samplers_error_in_the_second_thread_is_raised_by_the_run(monkeypatch):
+    from sheardiff.samplers import default_samplers
+
+    spec = RunSpec.from_inputs(dict(St=3.0, phi=0.2, L=10.0, collisions_per_particle=40.0, seed=2))
+    samplers = default_samplers(spec.control)
+    calls = []
+
+    def failing(frames):
+        calls.append(len(frames))
+        if len(calls) == 3:
+            raise ValueError("sampler failed on its third batch")
+
+    monkeypatch.setattr(samplers[-1], "sample_batch", failing)
+    with pytest.raises(ValueError, match="third batch"):
+        Simulation(spec, samplers).run(analysis_thread=True)
+    assert len(calls) == 3

@@ -24,7 +24,7 @@ __all__ = ["simulate"]
 
 def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float = CHECKPOINT_EVERY_S,
              trajectory=None, trajectory_every: float = 1.0, trajectory_transient: bool = False,
-             R_diss: float = 1.0, **inputs) -> Result:
+             R_diss: float = 1.0, analysis_thread: bool | None = None, **inputs) -> Result:
     """Run one discrete particle simulation and return its :class:`~sheardiff.result.Result`.
 
     Physics (:class:`~sheardiff.params.SimParams`):
@@ -64,6 +64,9 @@ def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float
         intervals). [1/gamma]
     trajectory_transient : also write the transient's frames (default: the averaging window
         only). [-]
+    analysis_thread : the samplers take their samples in a second thread while the engine
+        computes the next ones (the result is the same to the bit); ``None`` (default) = where
+        this process may use more than one core. A sweep's workers run with ``False``. [-]
     """
     from .params import with_dissipation_factor
 
@@ -79,7 +82,7 @@ def simulate(*, progress: bool = False, checkpoint=None, checkpoint_every: float
     if sim is None:
         sim = Simulation(spec)
     result = sim.run(progress=progress, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
-                     trajectory=writer)
+                     trajectory=writer, analysis_thread=analysis_thread)
     if checkpoint is not None and os.path.exists(checkpoint):
         os.remove(checkpoint)
     if R_diss != 1:

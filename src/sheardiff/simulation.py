@@ -16,6 +16,7 @@ import pickle
 import sys
 import time as _time
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,6 +142,61 @@ class _Progress:
             self.bar.close()
 
 
+def usable_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS reports one). [-]"""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - macOS, Windows
+        return os.cpu_count() or 1
+
+
+class _AnalysisThread:
+    """The samplers' work on one kernel call's samples, run beside the engine's next call.
+
+    The engine's kernel releases the GIL (``_jit.JIT_FLAGS``: ``nogil``), so while one thread
+    computes kernel call ``k + 1`` a second one feeds the samplers the samples of call ``k``.
+    At most one job is pending and the jobs run in the order they were submitted, so the samplers
+    take the same samples in the same order as in one thread: the result is the same to the bit.
+    Whatever reads the samplers (the stopping rule, a checkpoint, the result) waits first
+    (:meth:`settle`). ``enabled=False``: every job runs at once, in the caller's thread.
+    """
+
+    def __init__(self, enabled: bool):
+        self._pool = ThreadPoolExecutor(1, thread_name_prefix="sheardiff-samplers") if enabled else None
+        self._pending = None
+
+    @property
+    def threaded(self) -> bool:
+        return self._pool is not None
+
+    def submit(self, job) -> None:
+        """Run ``job()`` after the pending one (in the second thread) or now."""
+        if self._pool is None:
+            job()
+            return
+        self.settle()
+        self._pending = self._pool.submit(job)
+
+    def settle(self) -> None:
+        """Wait for the pending job; its exception, if any, is raised here."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
+
+    def close(self) -> None:
+        """Wait for the pending job (its error discarded: a run that fails already raises) and
+        stop the thread."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.exception()
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
+
+
+_SERIAL = _AnalysisThread(False)
+
+
 class Simulation:
     """One run of a :class:`~sheardiff.spec.RunSpec`.
 
@@ -157,6 +213,16 @@ class Simulation:
         self.wall_before = 0.0  # wall seconds spent before the last resume
         self.warnings: list[str] = []
         self.trajectory = None  # a sheardiff.trajectory.Trajectory (does not change the result)
+        self._analysis = _SERIAL  # where the samplers take their samples (run(): maybe a second thread)
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state.pop("_analysis", None)  # a thread is not part of the run (re-made by run())
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._analysis = _SERIAL
 
     @property
     def params(self):
@@ -382,14 +448,19 @@ class Simulation:
         of the window's frames (written if the window is kept)."""
         if not states:
             return
-        frames = self._frames(states)
-        for s in self.samplers:
-            s.sample_batch(frames)
-        traj = self.trajectory
-        if traj is not None and self.phase == "averaging":
-            for st in states:
-                traj.step(st)
-        elif traj is not None:
+        samplers, traj = self.samplers, self.trajectory
+        writes = traj is not None and self.phase == "averaging"
+
+        def job():  # (in the second thread, beside the engine's next call, when there is one)
+            frames = self._frames(states)
+            for s in samplers:
+                s.sample_batch(frames)
+            if writes:
+                for st in states:
+                    traj.step(st)
+
+        self._analysis.submit(job)
+        if traj is not None and not writes:
             stride = traj.stride_for(self.ctx.sample_interval)
             self._window_frames.extend(st for j, st in enumerate(states) if (self.n_samples + j) % stride == 0)
         self.n_samples += len(states)
@@ -406,6 +477,7 @@ class Simulation:
         """Open the averaging window at the current state (fresh samplers), the plateau taken to
         start at record index ``idx`` (its collision time sets the sampling interval)."""
         p, c = self.params, self.spec.control
+        self._analysis.settle()  # (a discarded window's samplers may still be taking samples)
         if self.trajectory is not None:  # the transient frames held back by a discarded window
             for st in self._held_transient:
                 self.trajectory.write(st)
@@ -438,8 +510,10 @@ class Simulation:
         if self.state.time >= t_cap:
             return True
         target = p.collisions_per_particle
-        if cpp >= target and all(s.ready(self.ctx) for s in self.samplers):
-            return True
+        if cpp >= target:
+            self._analysis.settle()  # the samplers say whether the window is diffusive
+            if all(s.ready(self.ctx) for s in self.samplers):
+                return True
         if cpp >= c.max_collisions_factor * target:
             return True
         if self._frozen():
@@ -450,7 +524,7 @@ class Simulation:
 
     # ------------------------------------------------------------------ run
     def run(self, progress: bool = False, checkpoint=None, checkpoint_every: float = CHECKPOINT_EVERY_S,
-            trajectory=None) -> Result:
+            trajectory=None, analysis_thread: bool | None = None) -> Result:
         """Run to the end and return the :class:`~sheardiff.result.Result`.
 
         Loop order:
@@ -472,6 +546,12 @@ class Simulation:
            transient's chunks) and writes a frame every ``stride`` of them;
         4. every sampler finishes; the Result is built from their declared outputs.
 
+        With a second thread (``analysis_thread``) the samplers take the samples of one kernel
+        call while the engine computes the next (:class:`_AnalysisThread`); the order of the
+        samples, the stopping rules' checks and hence the result are those of one thread, to the
+        bit. The stopping rule waits for the samplers only where it asks them (once the window
+        has its collisions), so the engine is never run ahead of a decision.
+
         progress : tqdm bar on stderr.
         checkpoint : file to save the whole run to, every ``checkpoint_every`` wall seconds and at
             the end of the transient (atomically); ``None`` = no checkpoints. [path]
@@ -479,10 +559,16 @@ class Simulation:
         trajectory : a :class:`sheardiff.trajectory.Trajectory` fed at every sample (frames of the
             averaging window, optionally the transient); never changes the result and never
             enters a checkpoint's file handle (re-opened on resume). ``None`` = no trajectory.
+        analysis_thread : run the samplers in a second thread beside the engine (same result);
+            ``None`` = where this process may use more than one core (a sweep's workers, which
+            already use the cores, pass ``False``).
         """
         wall0 = _time.perf_counter()
         last_save = wall0
         bar = _Progress(progress, self.params.collisions_per_particle)
+        if analysis_thread is None:
+            analysis_thread = usable_cores() > 1
+        self._analysis = _AnalysisThread(bool(analysis_thread))
         try:
             self._attach_trajectory(trajectory)
             if self.phase == "init":
@@ -500,14 +586,18 @@ class Simulation:
                 elif checkpoint is not None and _time.perf_counter() - last_save >= checkpoint_every:
                     self.save(checkpoint, wall0)
                     last_save = _time.perf_counter()
+            self._analysis.settle()
             bar.set(desc="done", n=self._coll_per_particle(self.state.n_collisions - self.ref_nc))
         finally:
+            self._analysis.close()
+            self._analysis = _SERIAL
             bar.close()
             if self.trajectory is not None:
                 self.trajectory.close()
         return self._result(self.wall_before + _time.perf_counter() - wall0)
 
     def _result(self, wall_time_s: float) -> Result:
+        self._analysis.settle()
         p, st = self.params, self.state
         frame = self._frame()
         results: dict = {}
@@ -538,6 +628,7 @@ class Simulation:
         """Write the whole run (engine state, samplers, counters) to ``path`` atomically."""
         from .store import atomic_write_bytes
 
+        self._analysis.settle()  # the samplers hold every sample taken so far
         wall = self.wall_before + (0.0 if wall0 is None else _time.perf_counter() - wall0)
         if self.trajectory is not None:
             self.trajectory.flush()  # the frames the checkpoint counts are on disk

@@ -21,7 +21,7 @@ __all__ = ["RunControl", "RunSpec", "NON_RESULT_OPTIONS"]
 
 #: ``simulate`` options that never change a result (excluded from specs and keys).
 NON_RESULT_OPTIONS = ("progress", "checkpoint", "checkpoint_every", "trajectory", "trajectory_every",
-                      "trajectory_transient")
+                      "trajectory_transient", "analysis_thread")
 
 
 def _number(name: str, value, integer: bool = False, optional: bool = False):

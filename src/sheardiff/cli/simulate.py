@@ -173,11 +173,14 @@ def format_summary(result) -> str:
               help="Write the transient's frames too (default: the averaging window only).")
 @click.option("--R-diss", "R_diss", default="1", show_default=True, metavar="FLOAT",
               help="Hydrodynamic dissipation factor (Sangani et al. 1996): drag rate x R_diss, tau_p -> tau_p/R_diss.")
+@click.option("--threads", "threads", default=None, type=click.IntRange(1, 2), metavar="1|2",
+              help="2: the samplers work in a second thread while the engine computes the next samples; "
+                   "1: one thread. The result is the same. [default: 2 where the process may use more than one core]")
 @click.option("--quiet", "-q", is_flag=True, help="No progress bar, no table.")
 def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_particle, dt_rule, dt, integrator,
             dt_factor,
             max_time, tc_time, shell_width, out, json_path, checkpoint, checkpoint_every, trajectory, trajectory_every,
-            trajectory_transient, R_diss, quiet):
+            trajectory_transient, R_diss, threads, quiet):
     """Run one discrete particle simulation and print its summary."""
     # numba >= 0.59 warns that JIT_FLAGS' nopython=True is redundant; keep stderr to one line
     warnings.filterwarnings("ignore", message="nopython is set for njit", category=RuntimeWarning)
@@ -221,7 +224,8 @@ def command(St, tau_p, phi, e, L, shear_rate, T0, start, seed, collisions_per_pa
     try:
         result = api.simulate(progress=not quiet, checkpoint=checkpoint, checkpoint_every=every,
                               trajectory=trajectory, trajectory_every=traj_every,
-                              trajectory_transient=trajectory_transient, R_diss=R_diss, **kwargs)
+                              trajectory_transient=trajectory_transient, R_diss=R_diss,
+                              analysis_thread=None if threads is None else threads == 2, **kwargs)
     except SimulationError as exc:
         raise ParameterError(f"the simulation stopped: {exc}") from None
     if out is not None:

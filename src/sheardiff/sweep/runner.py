@@ -47,7 +47,8 @@ WORKER_ENV = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_TH
 
 
 def simulate_point(**inputs):
-    """Default task body: ``sheardiff.simulate(**inputs)`` without a progress bar."""
+    """Default task body: ``sheardiff.simulate(**inputs)`` without a progress bar, the samplers in
+    the engine's thread (the sweep's workers already use the cores)."""
     from sheardiff import api
 
     simulate = api.simulate
@@ -57,6 +58,8 @@ def simulate_point(**inputs):
         params = {}
     if "progress" in params:
         inputs = dict(inputs, progress=False)
+    if "analysis_thread" in params:
+        inputs = dict(inputs, analysis_thread=False)
     return simulate(**inputs)
 
 
