@@ -158,16 +158,14 @@ class _AnalysisThread:
     At most one job is pending and the jobs run in the order they were submitted, so the samplers
     take the same samples in the same order as in one thread: the result is the same to the bit.
     Whatever reads the samplers (the stopping rule, a checkpoint, the result) waits first
-    (:meth:`settle`). ``enabled=False``: every job runs at once, in the caller's thread.
+    (:meth:`settle`). ``enabled=False``: every job runs at once, in the caller's thread. With a
+    job pending, the snapshots of two kernel calls are alive at once (at most twice
+    :data:`SNAPSHOT_BUDGET_BYTES`).
     """
 
     def __init__(self, enabled: bool):
         self._pool = ThreadPoolExecutor(1, thread_name_prefix="sheardiff-samplers") if enabled else None
         self._pending = None
-
-    @property
-    def threaded(self) -> bool:
-        return self._pool is not None
 
     def submit(self, job) -> None:
         """Run ``job()`` after the pending one (in the second thread) or now."""
@@ -445,7 +443,9 @@ class Simulation:
     def _take_samples(self, states):
         """The window's samplers take the consecutive sample ``states``; so does a trajectory: at
         once in the averaging phase, and while an early window is open by holding back the states
-        of the window's frames (written if the window is kept)."""
+        of the window's frames (written if the window is kept). The samplers' work (and the
+        trajectory's writes) is a job of the run's :class:`_AnalysisThread`: done now, or beside
+        the engine's next kernel call."""
         if not states:
             return
         samplers, traj = self.samplers, self.trajectory

@@ -61,3 +61,16 @@ def test_advance_does_not_modify_its_input_and_composes():
     b = engine.advance(engine.advance(s, p, 40), p, 60)
     np.testing.assert_allclose(a.x, b.x, atol=1e-9)
     assert a.step == b.step == 100
+
+
+def test_the_melted_seeding_does_not_follow_the_run_level_shell_width_rule(monkeypatch):
+    """Above phi 0.25 the positions are melted by the engine's exact dynamics at its own shell
+    width: changing the settings' rule (which fills a run's ``shell_width``) leaves the initial
+    state unchanged to the bit, and so the trajectories of sheared runs."""
+    import sheardiff.settings as settings
+
+    p = SimParams(phi=0.3, St=10.0, L=12.0, seed=5)
+    before = engine.init(p).x.copy()
+    monkeypatch.setattr(settings, "shell_width", lambda **kw: 1.3)
+    assert SimParams(phi=0.3, tau_p=math.inf, shear_rate=0.0, T0=1.0, L=12.0).shell_width == 1.3
+    np.testing.assert_array_equal(engine.init(p).x, before)

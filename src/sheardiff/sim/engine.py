@@ -385,10 +385,12 @@ def make_state(x, v, dt: float) -> State:
 
 def melt(x, params: SimParams, rng, collisions_per_particle: float = _seed.MELT_COLLISIONS) -> np.ndarray:
     """Melt a configuration with this engine's exact hard-sphere dynamics (no drag, no shear,
-    Maxwellian ``T = 1`` from ``rng``, ``dt = MELT_DT``) for ``collisions_per_particle``
-    collisions per particle; returns the wrapped positions. [a]"""
+    Maxwellian ``T = 1`` from ``rng``, ``dt = MELT_DT``, the engine's own shell width
+    :func:`.nlist.default_shell_width`, so that the seeding does not follow the run-level rules of
+    :mod:`sheardiff.settings`) for ``collisions_per_particle`` collisions per particle; returns the
+    wrapped positions. [a]"""
     mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, start="given", e=1.0, dt=MELT_DT,
-                 shell_width=None)
+                 shell_width=_nl.default_shell_width(params.phi))
     s = make_state(x, _seed.maxwellian(x.shape[0], 1.0, rng), MELT_DT)
     target = 0.5 * collisions_per_particle * x.shape[0]
     while s.n_collisions < target:
