@@ -28,6 +28,17 @@ def test_tiny_run_writes_netcdf_and_json_and_prints_the_table(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc", "summary.json"]  # no temp files left
 
 
+def test_one_thread_and_two_give_the_same_summary(tmp_path):
+    got = {}
+    for threads in ("1", "2"):
+        js = tmp_path / f"{threads}.json"
+        res = CliRunner().invoke(main, TINY + ["--threads", threads, "--quiet", "--json", str(js)])
+        assert res.exit_code == 0, res.output
+        got[threads] = from_json(js.read_text())
+        got[threads].pop("wall_time_s")
+    assert got["1"] == got["2"]
+
+
 def test_tau_p_inf_replaces_St_and_quiet_prints_nothing(tmp_path):
     js = tmp_path / "s.json"
     res = CliRunner().invoke(main, ["simulate", "--tau-p", "inf", "--shear-rate", "0", "--T0", "1", "--phi", "0.2",
@@ -52,6 +63,7 @@ def test_tau_p_inf_replaces_St_and_quiet_prints_nothing(tmp_path):
     (["--phi", "0.1"], "St"),
     (["--St", "5"], "phi"),
     (["--St", "5", "--tau-p", "2", "--phi", "0.1"], "tau_p"),
+    (["--St", "5", "--phi", "0.1", "--threads", "3"], "threads"),
 ])
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, args, word):
     out, js = tmp_path / "run.nc", tmp_path / "s.json"
