@@ -255,3 +255,16 @@ def test_r_diss_multiplies_the_drag_rate_exactly():
     assert a == b
     with pytest.raises(ParameterError, match="R_diss"):
         sheardiff.simulate(St=7.0, R_diss=0.0, phi=0.2, L=12)
+
+
+def test_the_run_path_imports_no_xarray_pandas_or_scipy_optimize():
+    """A lone run (the API and the CLI's simulate command) leaves xarray, pandas and
+    scipy.optimize until they are used (to_xarray, the catalog, the second theory): about
+    0.7 s less per process start."""
+    import subprocess
+    import sys
+
+    code = ("import sys, sheardiff.api, sheardiff.cli.simulate; "
+            "print(sorted(m for m in ('xarray', 'pandas', 'scipy.optimize') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

@@ -58,7 +58,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from sheardiff.errors import StoreError
 
@@ -302,6 +301,8 @@ def _utc_now() -> str:
 def _missing(value) -> bool:
     if value is None:
         return True
+    import pandas as pd  # (pandas on first use: a lone run's CLI writes its files without it)
+
     try:
         return bool(pd.isna(value))
     except (TypeError, ValueError):
@@ -769,6 +770,8 @@ class Store:
         The result is cached in ``catalog.csv`` with a fingerprint (name, size, mtime) of the
         run files and their checksums; the cache is used only while the fingerprint matches.
         """
+        import pandas as pd
+
         fingerprint, runs, fails = self._fingerprint()
         if use_cache and self.catalog_path.is_file():
             cached = self._read_cache(fingerprint)
@@ -817,6 +820,8 @@ class Store:
         return df
 
     def _read_cache(self, fingerprint: str) -> pd.DataFrame | None:
+        import pandas as pd
+
         try:
             with builtins.open(self.catalog_path) as fh:
                 first = fh.readline().rstrip("\n")

@@ -41,8 +41,6 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq, root
-from scipy.special import ndtr
 
 from .diffusion import D_iso, diffusion_pure_shear, pure_shear_gradient
 from .g0 import g0 as _g0
@@ -137,6 +135,8 @@ def truncated_normal_moments(mean, var):
     sd = np.sqrt(v)
     pos = sd > 0
     t = np.where(pos, mu / np.where(pos, sd, 1.0), np.where(mu > 0, np.inf, -np.inf))
+    from scipy.special import ndtr  # (scipy on first use: a simulation imports the theory, never this)
+
     Phi = ndtr(t)
     sphi = np.where(pos, sd * _INV_SQRT_2PI * np.exp(-0.5 * np.where(pos, t, 0.0) ** 2), 0.0)
     M0 = Phi
@@ -246,6 +246,8 @@ def _solve_shape(T22, y0, St, phi, e, g0_model, closure=EXACT):
     """Solve the 11, 33, 12 balances at fixed ``T22`` from ``y0``; ``None`` if it fails."""
     if y0 is None or not np.all(np.isfinite(y0)):
         return None
+    from scipy.optimize import root
+
     sol = root(lambda z: _reduced(T22, z * T22, St, phi, e, g0_model, closure)[0], np.asarray(y0) / T22, method="hybr",
                options={"xtol": 1e-12})
     y = sol.x * T22
@@ -332,6 +334,8 @@ def steady_states(St: float, phi: float, e: float = 1.0, g0_model: str = "lun-sa
                 raise RuntimeError("shape solve failed inside a bracket")
             state["y"], state["s"] = y, T22
             return _reduced(T22, y, St, phi, e, g0_model, closure)[1]
+
+        from scipy.optimize import brentq
 
         try:
             T22 = brentq(f, s[n], s[n + 1], xtol=1e-15 * s[n], rtol=1e-13)

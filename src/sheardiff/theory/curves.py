@@ -6,7 +6,6 @@ Units ``a = gamma = 1``. ``curves`` evaluates the same closed forms as the scala
 from __future__ import annotations
 
 import numpy as np
-import xarray as xr
 
 from .dense import diffusion_corrected
 from .diffusion import D_iso, diffusion_pure_shear
@@ -89,6 +88,8 @@ def curves(St, phi, e: float = 1.0, g0_model: str = "lun-savage", diffusion: str
     qDc = diffusion_corrected(qT, qtc, S2, P2, e, 1.0, g0_model)
     pick = (lambda eq9, corr: corr) if diffusion == "corrected" else (lambda eq9, corr: eq9)
     ij = ("i", "j")
+    import xarray as xr  # (here, not at import: a simulation imports the theory, never the curves)
+
     ds = xr.Dataset(
         {
             "T": (("St", "phi", "branch"), T),
