@@ -36,6 +36,41 @@ def test_truncated_normal_moments_match_quadrature():
     np.testing.assert_allclose(truncated_normal_moments(-0.7, 0.0), 0.0, atol=0)
 
 
+def _integrals_by_array_operations(T_ij, phi, e, L, n=24):
+    """The collision integrals written as whole-array operations over the sphere quadrature,
+    with scipy's ``ndtr`` in the truncated normal moments: the reference for the one-loop kernel."""
+    from sheardiff.theory.anisotropic_enskog import SIGMA, sphere_quadrature
+
+    k, wk = sphere_quadrature(n, n)
+    eps, pg = (1 + e) / 2, phi * float(g0(phi))
+    Tk = k @ T_ij
+    kTk = (Tk * k).sum(axis=1)
+    u0 = SIGMA * ((k @ L.T) * k).sum(axis=1)
+    M0, M1, M2, M3 = truncated_normal_moments(-u0, 2.0 * kTk)
+    q = np.where(kTk[:, None] > 0, Tk / np.where(kTk > 0, kTk, 1.0)[:, None], k)
+    kq = ((wk * (M3 + u0 * M2))[:, None] * k).T @ q
+    S = 6 * pg * (-eps * (kq + kq.T) + 2 * eps * eps * (((wk * M3)[:, None] * k).T @ k))
+    P = 6 * pg * SIGMA * eps * (((wk * M2)[:, None] * k).T @ k)
+    return 12 * pg * float(np.dot(wk, M1)), S, P
+
+
+def test_the_one_loop_kernel_is_the_array_formula():
+    """Anisotropic, sheared, quenched (T = 0) and indefinite trial stresses (negative k.T.k count as 0)."""
+    rng = np.random.default_rng(4)
+    cases = [(np.zeros((3, 3)), SHEAR), (np.eye(3), np.zeros((3, 3))), (np.diag([1.0, -0.2, 0.3]), SHEAR)]
+    for _ in range(6):
+        a = rng.normal(size=(3, 3))
+        cases.append((a @ a.T * rng.uniform(0.01, 5), rng.uniform(0.2, 2) * SHEAR + 0.1 * rng.normal(size=(3, 3))))
+    for T_ij, L in cases:
+        for e in (1.0, 0.6):
+            ci = collision_integrals(T_ij, PHI, e, L)
+            omega, S, P = _integrals_by_array_operations(T_ij, PHI, e, L)
+            scale = abs(omega) + np.abs(S).max() + np.abs(P).max()  # (S vanishes by symmetry at e = 1, L = 0)
+            assert ci.frequency == pytest.approx(omega, rel=1e-13)
+            np.testing.assert_allclose(ci.source, S, rtol=1e-12, atol=1e-14 * scale)
+            np.testing.assert_allclose(ci.stress, P, rtol=1e-12, atol=1e-14 * scale)
+
+
 def test_zero_temperature_limit_is_the_quenched_source_and_shear_encounter_rate():
     """f -> delta(C): the exact quenched source (Q) and the Smoluchowski rate (R), to quadrature precision."""
     for e, gamma in [(1.0, 1.0), (0.7, 1.3)]:

@@ -37,10 +37,14 @@ scanned for sign changes and refined by Brent's method).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
+
+from sheardiff._jit import JIT_FLAGS
 
 from .diffusion import D_iso, diffusion_pure_shear, pure_shear_gradient
 from .g0 import g0 as _g0
@@ -50,7 +54,8 @@ from .ignited import Branch, _check_inputs, _inv
 THEORY_NAME = "anisotropic-enskog"
 
 SIGMA = 2.0                       # particle diameter in units of the radius
-_INV_SQRT_2PI = 1.0 / np.sqrt(2.0 * np.pi)
+_INV_SQRT_2PI = 1.0 / math.sqrt(2.0 * math.pi)
+_INV_SQRT_2 = 1.0 / math.sqrt(2.0)
 
 
 @dataclass(frozen=True)
@@ -165,23 +170,71 @@ def collision_integrals(T_ij, phi, e=1.0, grad_u=None, g0_model: str = "lun-sava
     if T_ij.shape != (3, 3) or L.shape != (3, 3):
         from sheardiff.params import ParameterError
         raise ParameterError(f"T_ij and grad_u must be 3 x 3; got {T_ij.shape} and {L.shape}")
-    if not np.allclose(T_ij, T_ij.T):
+    if not np.all(np.abs(T_ij - T_ij.T) <= 1e-8 + 1e-5 * np.abs(T_ij.T)):  # np.allclose's test, without its overhead
         from sheardiff.params import ParameterError
         raise ParameterError("T_ij must be symmetric")
     k, wk = sphere_quadrature(n_polar, n_azimuth)
     eps = (1.0 + e) / 2.0
     pg = float(phi) * float(_g0(phi, g0_model))
-    Tk = k @ T_ij                                          # (T.k)_j (T symmetric)
-    kTk = (Tk * k).sum(axis=1)
-    u0 = SIGMA * ((k @ L.T) * k).sum(axis=1)               # mean normal relative velocity k.(sigma L k)
-    M0, M1, M2, M3 = truncated_normal_moments(-u0, 2.0 * kTk)
-    q = np.where(kTk[:, None] > 0, Tk / np.where(kTk > 0, kTk, 1.0)[:, None], k)
-    A = (wk * (M3 + u0 * M2))[:, None] * k               # sum_n a_n k_i q_j = A^T q
-    kq = A.T @ q
-    S = 6.0 * pg * (-eps * (kq + kq.T) + 2.0 * eps * eps * (((wk * M3)[:, None] * k).T @ k))
-    P = 6.0 * pg * SIGMA * eps * (((wk * M2)[:, None] * k).T @ k)
-    omega = 12.0 * pg * float(np.dot(wk, M1))
+    m1, kq, kk3, kk2 = _direction_sums(k, wk, np.ascontiguousarray(T_ij), np.ascontiguousarray(L))
+    S = 6.0 * pg * (-eps * (kq + kq.T) + 2.0 * eps * eps * kk3)
+    P = 6.0 * pg * SIGMA * eps * kk2
+    omega = 12.0 * pg * m1
     return CollisionIntegrals(frequency=omega, source=S, stress=P)
+
+
+@njit(**JIT_FLAGS)
+def _direction_sums(k, wk, T_ij, L):
+    """The quadrature sums of :func:`collision_integrals` in one pass over the directions ``k``
+    (weights ``wk``): ``sum w M_1``, ``sum w (M_3 + u0 M_2) k_i q_j``, ``sum w M_3 k_i k_j``,
+    ``sum w M_2 k_i k_j`` with ``u0 = sigma k.(L k)``, the moments of ``N(-u0, 2 k.T.k)``
+    (:func:`truncated_normal_moments`, ``Phi`` from ``erfc``) and ``q = T k / k.T.k`` (``k`` where
+    ``k.T.k <= 0``). One loop instead of some 25 array operations over the 2304 directions: the
+    second theory's root solvers call it some 18 000 times per (St, phi)."""
+    m1 = 0.0
+    kq = np.zeros((3, 3))
+    kk3 = np.zeros((3, 3))
+    kk2 = np.zeros((3, 3))
+    Tk = np.empty(3)
+    q = np.empty(3)
+    for n in range(k.shape[0]):
+        k0, k1, k2 = k[n, 0], k[n, 1], k[n, 2]
+        for i in range(3):
+            Tk[i] = T_ij[0, i] * k0 + T_ij[1, i] * k1 + T_ij[2, i] * k2
+        kTk = Tk[0] * k0 + Tk[1] * k1 + Tk[2] * k2
+        Lk0 = L[0, 0] * k0 + L[0, 1] * k1 + L[0, 2] * k2
+        Lk1 = L[1, 0] * k0 + L[1, 1] * k1 + L[1, 2] * k2
+        Lk2 = L[2, 0] * k0 + L[2, 1] * k1 + L[2, 2] * k2
+        u0 = SIGMA * (Lk0 * k0 + Lk1 * k1 + Lk2 * k2)
+        mu = -u0
+        v = max(2.0 * kTk, 0.0)
+        sd = math.sqrt(v)
+        if sd > 0:
+            t = mu / sd
+            Phi = 0.5 * math.erfc(-t * _INV_SQRT_2)
+            sphi = sd * _INV_SQRT_2PI * math.exp(-0.5 * t * t)
+        else:
+            Phi = 1.0 if mu > 0 else 0.0
+            sphi = 0.0
+        M1 = mu * Phi + sphi
+        M2 = (mu * mu + v) * Phi + mu * sphi
+        M3 = (mu ** 3 + 3.0 * mu * v) * Phi + (mu * mu + 2.0 * v) * sphi
+        if kTk > 0:
+            for i in range(3):
+                q[i] = Tk[i] / kTk
+        else:
+            q[0], q[1], q[2] = k0, k1, k2
+        w = wk[n]
+        m1 += w * M1
+        a = w * (M3 + u0 * M2)
+        w3, w2 = w * M3, w * M2
+        for i in range(3):
+            ki = k[n, i]
+            for j in range(3):
+                kq[i, j] += a * ki * q[j]
+                kk3[i, j] += w3 * ki * k[n, j]
+                kk2[i, j] += w2 * ki * k[n, j]
+    return m1, kq, kk3, kk2
 
 
 def peculiar_source(T_ij, phi, e=1.0, g0_model: str = "lun-savage", closure: Closure = EXACT):
