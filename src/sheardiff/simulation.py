@@ -597,7 +597,6 @@ class Simulation:
         return self._result(self.wall_before + _time.perf_counter() - wall0)
 
     def _result(self, wall_time_s: float) -> Result:
-        self._analysis.settle()
         p, st = self.params, self.state
         frame = self._frame()
         results: dict = {}

@@ -28,15 +28,28 @@ def test_tiny_run_writes_netcdf_and_json_and_prints_the_table(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run.nc", "summary.json"]  # no temp files left
 
 
-def test_one_thread_and_two_give_the_same_summary(tmp_path):
+def test_one_thread_and_two_give_the_same_summary(tmp_path, monkeypatch):
+    """``--threads`` reaches the run as ``analysis_thread`` (unset: the run's own default), and the
+    summary does not depend on it."""
+    from sheardiff import api
+
+    asked, simulate = [], api.simulate
+
+    def recording(**kw):
+        asked.append(kw.get("analysis_thread", "missing"))
+        return simulate(**kw)
+
+    monkeypatch.setattr(api, "simulate", recording)
     got = {}
-    for threads in ("1", "2"):
+    for threads in ("1", "2", None):
         js = tmp_path / f"{threads}.json"
-        res = CliRunner().invoke(main, TINY + ["--threads", threads, "--quiet", "--json", str(js)])
+        extra = [] if threads is None else ["--threads", threads]
+        res = CliRunner().invoke(main, TINY + extra + ["--quiet", "--json", str(js)])
         assert res.exit_code == 0, res.output
         got[threads] = from_json(js.read_text())
         got[threads].pop("wall_time_s")
-    assert got["1"] == got["2"]
+    assert asked == [False, True, None]
+    assert got["1"] == got["2"] == got[None]
 
 
 def test_tau_p_inf_replaces_St_and_quiet_prints_nothing(tmp_path):

@@ -37,8 +37,9 @@ def test_truncated_normal_moments_match_quadrature():
 
 
 def _integrals_by_array_operations(T_ij, phi, e, L, n=24):
-    """The collision integrals written as whole-array operations over the sphere quadrature,
-    with scipy's ``ndtr`` in the truncated normal moments: the reference for the one-loop kernel."""
+    """The collision integrals written as whole-array operations over the sphere quadrature: the
+    reference for the one-loop kernel's directions, normal velocities, ``q`` and sums (the
+    truncated normal moments are the one shared formula, checked against quadrature above)."""
     from sheardiff.theory.anisotropic_enskog import SIGMA, sphere_quadrature
 
     k, wk = sphere_quadrature(n, n)

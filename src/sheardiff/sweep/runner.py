@@ -121,10 +121,9 @@ class SweepReport:
 
 def default_workers() -> int:
     """Worker processes of the default LocalCluster: the cores this process may use. [-]"""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - not Linux
-        return max(1, os.cpu_count() or 1)
+    from sheardiff.simulation import usable_cores
+
+    return max(1, usable_cores())
 
 
 @contextlib.contextmanager

@@ -135,20 +135,30 @@ def truncated_normal_moments(mean, var):
     mean : mean of ``w``. [speed]
     var : variance of ``w`` (``>= 0``). [speed^2]
     """
-    mu = np.asarray(mean, float)
-    v = np.maximum(np.asarray(var, float), 0.0)
-    sd = np.sqrt(v)
-    pos = sd > 0
-    t = np.where(pos, mu / np.where(pos, sd, 1.0), np.where(mu > 0, np.inf, -np.inf))
-    from scipy.special import ndtr  # (scipy on first use: a simulation imports the theory, never this)
+    mu, v = np.broadcast_arrays(np.asarray(mean, float), np.asarray(var, float))
+    out = np.empty((4, mu.size))
+    for n, (m, s2) in enumerate(zip(mu.ravel(), v.ravel())):
+        out[:, n] = _moments(float(m), float(s2))
+    return out.reshape((4,) + mu.shape)
 
-    Phi = ndtr(t)
-    sphi = np.where(pos, sd * _INV_SQRT_2PI * np.exp(-0.5 * np.where(pos, t, 0.0) ** 2), 0.0)
-    M0 = Phi
+
+@njit(**JIT_FLAGS)
+def _moments(mu, var):
+    """``(M_0, M_1, M_2, M_3)`` of :func:`truncated_normal_moments` for one ``(mean, var)``,
+    ``Phi`` from ``erfc``; the one place of the formula (the quadrature kernel calls it). [speed^p]"""
+    v = max(var, 0.0)
+    sd = math.sqrt(v)
+    if sd > 0:
+        t = mu / sd
+        Phi = 0.5 * math.erfc(-t * _INV_SQRT_2)
+        sphi = sd * _INV_SQRT_2PI * math.exp(-0.5 * t * t)
+    else:
+        Phi = 1.0 if mu > 0 else 0.0
+        sphi = 0.0
     M1 = mu * Phi + sphi
     M2 = (mu * mu + v) * Phi + mu * sphi
     M3 = (mu ** 3 + 3.0 * mu * v) * Phi + (mu * mu + 2.0 * v) * sphi
-    return np.stack([M0, M1, M2, M3])
+    return Phi, M1, M2, M3
 
 
 def collision_integrals(T_ij, phi, e=1.0, grad_u=None, g0_model: str = "lun-savage",
@@ -188,7 +198,7 @@ def _direction_sums(k, wk, T_ij, L):
     """The quadrature sums of :func:`collision_integrals` in one pass over the directions ``k``
     (weights ``wk``): ``sum w M_1``, ``sum w (M_3 + u0 M_2) k_i q_j``, ``sum w M_3 k_i k_j``,
     ``sum w M_2 k_i k_j`` with ``u0 = sigma k.(L k)``, the moments of ``N(-u0, 2 k.T.k)``
-    (:func:`truncated_normal_moments`, ``Phi`` from ``erfc``) and ``q = T k / k.T.k`` (``k`` where
+    (:func:`_moments`) and ``q = T k / k.T.k`` (``k`` where
     ``k.T.k <= 0``). One loop instead of some 25 array operations over the 2304 directions: the
     second theory's root solvers call it some 18 000 times per (St, phi)."""
     m1 = 0.0
@@ -206,19 +216,7 @@ def _direction_sums(k, wk, T_ij, L):
         Lk1 = L[1, 0] * k0 + L[1, 1] * k1 + L[1, 2] * k2
         Lk2 = L[2, 0] * k0 + L[2, 1] * k1 + L[2, 2] * k2
         u0 = SIGMA * (Lk0 * k0 + Lk1 * k1 + Lk2 * k2)
-        mu = -u0
-        v = max(2.0 * kTk, 0.0)
-        sd = math.sqrt(v)
-        if sd > 0:
-            t = mu / sd
-            Phi = 0.5 * math.erfc(-t * _INV_SQRT_2)
-            sphi = sd * _INV_SQRT_2PI * math.exp(-0.5 * t * t)
-        else:
-            Phi = 1.0 if mu > 0 else 0.0
-            sphi = 0.0
-        M1 = mu * Phi + sphi
-        M2 = (mu * mu + v) * Phi + mu * sphi
-        M3 = (mu ** 3 + 3.0 * mu * v) * Phi + (mu * mu + 2.0 * v) * sphi
+        _, M1, M2, M3 = _moments(-u0, 2.0 * kTk)
         if kTk > 0:
             for i in range(3):
                 q[i] = Tk[i] / kTk
