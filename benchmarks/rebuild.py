@@ -50,10 +50,11 @@ def time_point(St, phi, L, seed, steps, repeats, inner):
     nl = s.nlist
     part = Particles(x=x.copy(), v=s.v[s.perm], disp=disp.copy(), perm=s.perm.copy(),
                      count=np.zeros(N, dtype=np.int64), collisions=np.zeros(N, dtype=np.int64), tl=np.zeros(N),
-                     last_collision=np.full(N, -np.inf))
+                     last_collision=np.full(N, -np.inf), last_partner=np.full(N, -1, dtype=np.int64))
     acc = Accumulators(virial=np.zeros((3, 3)), energy_loss=np.zeros(1), max_overlap=np.zeros(1),
                        **{k: np.zeros(1, dtype=np.int64) for k in ("n_collisions", "n_rebuilds", "n_shell",
-                                                                   "n_subdrifts", "n_overflows", "n_tc_elastic")})
+                                                                   "n_subdrifts", "n_overflows", "n_tc_elastic",
+                                                                   "n_encounters")})
     pieces = {"sort_order": lambda: nlist.sort_order(x, cfg.L, cfg.n_cells)}
     if hasattr(cells, "pair_rows"):
         nbr, nn = nl.nbr.copy(), nl.nn.copy()

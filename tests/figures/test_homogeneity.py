@@ -78,3 +78,20 @@ def test_snapshot_of_a_gsd_frame_is_a_non_trivial_picture(tmp_path):
     fig.savefig(tmp_path / "snap.png", dpi=60)
     img = mpimg.imread(tmp_path / "snap.png")[..., :3]
     assert img.std() > 0.05 and len({tuple(c) for c in np.round(img.reshape(-1, 3)[::50], 1)}) > 10
+
+
+def test_the_report_rendered_beside_the_figures_is_the_one_rendered_after_them(store, tmp_path):
+    """make_all(parallel=True) renders the report and the homogeneity figure in a second process:
+    the same figures in the same order, the same report (but for its time stamp) and the same
+    homogeneity image as one process drawing everything in turn."""
+    serial = make_all(store, tmp_path / "serial", parallel=False)
+    beside = make_all(store, tmp_path / "beside", parallel=True)
+    assert [p.name for p in beside["figures"]] == [p.name for p in serial["figures"]]
+    assert "homogeneity.png" in [p.name for p in beside["figures"]]
+
+    def text(out):
+        return [line for line in out["report"].read_text().splitlines() if not line.startswith("Generated ")]
+
+    assert text(beside) == text(serial) and len(text(serial)) > 20
+    a, b = (mpimg.imread(out["report"].parent / "homogeneity.png") for out in (serial, beside))
+    np.testing.assert_array_equal(a, b)

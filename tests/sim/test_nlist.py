@@ -301,3 +301,44 @@ def test_neighbours_of_skips_only_empty_cells_and_keeps_the_scan_order(L, phi, s
     for i in range(len(x)):
         m = nlist.neighbours_of(nl.yhat, nl.head, nl.nxt, float(nl.delta_b[0]), i, L, R, nc, cand)
         assert cand[:m].tolist() == _stencil_scan(nl, i, L, R, nc)
+
+
+def test_a_horizon_fitted_to_whole_steps_is_a_multiple_of_the_step_and_never_longer():
+    m = 1.0 + nlist.HORIZON_MARGIN
+    assert nlist.fitted_horizon(0.2, 0.125) == pytest.approx(0.125 * m, rel=1e-15)
+    assert nlist.fitted_horizon(0.2, 0.0875) == pytest.approx(0.175 * m, rel=1e-15)
+    assert nlist.fitted_horizon(0.2, 0.025) == pytest.approx(0.2 * m, rel=1e-12)  # eight steps exactly
+    for s_max, step in ((0.08, 0.125), (0.2, None), (math.inf, 0.1), (0.2, 0.0)):  # shorter than a step, or none
+        assert nlist.fitted_horizon(s_max, step) == s_max
+    rng = np.random.default_rng(0)
+    for s_max, step in zip(rng.uniform(0.05, 0.5, 200), rng.uniform(0.01, 0.5, 200)):
+        fitted = nlist.fitted_horizon(s_max, step)
+        if step <= s_max:
+            k = fitted / (step * m)
+            assert abs(k - round(k)) < 1e-9 and 1 <= round(k) <= s_max / step
+    geom = nlist.shell_geometry(48.0, 0.15, 1.0, 0.9)
+    fitted = nlist.shell_geometry(48.0, 0.15, 1.0, 0.9, step_strain=0.125)
+    assert fitted.s_max < geom.s_max and fitted.radius < geom.radius and fitted.delta_shell == geom.delta_shell
+
+
+@pytest.mark.parametrize("integrator,St,phi,steps_per_rebuild", [("split", 5.0, 0.15, 1), ("split", 3.5, 0.1, 2),
+                                                                 ("exact", 1.0, 0.1, 2)])
+def test_a_horizon_fitted_to_whole_steps_rebuilds_every_k_steps_and_leaves_the_split_trajectory(
+        integrator, St, phi, steps_per_rebuild, monkeypatch):
+    """The engine rebuilds every k steps (k = 1, 2 here: strain steps 0.125, 0.0875, 0.1 against
+    a horizon of 0.2) and never cuts a drift. The split engine's trajectory is the same to the bit
+    as with the unfitted horizon (its larger radius only adds pairs that cannot touch); the exact
+    flights' horizon of exactly two steps rebuilt after one step at a roundoff before (23
+    rebuilds in 40 steps instead of 20)."""
+    p = SimParams(St=St, phi=phi, L=16.0, seed=3, integrator=integrator, T0=1.0)
+    s = engine.advance(engine.init(p), p, 40)
+    assert s.n_rebuilds == 40 // steps_per_rebuild and s.n_subdrifts == 0 and s.n_collisions > 0.5 * p.N
+    monkeypatch.setattr(nlist, "fitted_horizon", lambda s_max, step_strain: s_max)
+    u = engine.advance(engine.init(p), p, 40)
+    if integrator == "split":
+        assert u.list_geometry.radius > s.list_geometry.radius
+        assert u.n_rebuilds == s.n_rebuilds and u.n_collisions == s.n_collisions
+        for name in ("x", "v", "disp"):
+            np.testing.assert_array_equal(getattr(u, name), getattr(s, name))
+    else:  # (a horizon of exactly k steps keeps its radius, to the margin)
+        assert u.n_rebuilds > s.n_rebuilds

@@ -135,6 +135,21 @@ def homogeneity_section(runs) -> list[str]:
 
 
 def render(study, figures=()) -> str:
+    """report.md's text: :func:`render_body` and the list of ``figures`` (paths; the PNGs linked)."""
+    return render_body(study) + "".join(line + "\n" for line in figure_lines(figures))
+
+
+def figure_lines(figures) -> list[str]:
+    """The report's closing section, links to the PNG files among ``figures`` (none: no section)."""
+    if not figures:
+        return []
+    return ["## Figures", ""] + [f"- [{Path(p).name}]({Path(p).name})" for p in figures
+                                 if str(p).endswith(".png")] + [""]
+
+
+def render_body(study) -> str:
+    """report.md's text before the list of figures (it needs only the study, so it can be
+    rendered beside the figures: :func:`sheardiff.figures.make_all`)."""
     from sheardiff import theory
 
     pts = study.points
@@ -216,15 +231,14 @@ def render(study, figures=()) -> str:
     lines += encounter_section(pts)
     lines += cost_section(study.runs)
     lines += homogeneity_section(study.runs)
-    if figures:
-        lines += ["## Figures", ""] + [f"- [{Path(p).name}]({Path(p).name})" for p in figures
-                                        if str(p).endswith(".png")] + [""]
     return "\n".join(lines) + "\n"
 
 
-def write_report(study, path, figures=()) -> Path:
-    """Write report.md atomically; returns its path."""
+def write_report(study, path, figures=(), body: str | None = None) -> Path:
+    """Write report.md atomically (``body``: the text of :func:`render_body` when it was rendered
+    already, else rendered here from ``study``); returns its path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(path, render(study, figures).encode())
+    text = (render_body(study) if body is None else body) + "".join(line + "\n" for line in figure_lines(figures))
+    atomic_write_bytes(path, text.encode())
     return path

@@ -345,7 +345,9 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     t, ov = _flight.pair_contact(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1],
                                                       va2 - v[b, 2], win if win < h else h, gamma, tau_p, tau_inv)
                 else:
-                    t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2], h)
+                    win = ct[a] if ct[a] > ct[b] else ct[b]
+                    t, ov = pair_event(r1, r2, r3, va0 - v[b, 0] - k2 * shiftL, va1 - v[b, 1], va2 - v[b, 2],
+                                       win if win < h else h)
                 if ov > ovmax:
                     ovmax = ov
                 if t < ct[a]:
@@ -625,7 +627,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                                                (xi1 + vi1 * ha) - (x[c, 1] + v[c, 1] * hb),
                                                (xi2 + vi2 * ha) - (x[c, 2] + v[c, 2] * hb),
                                                delta0 + shiftL * t0, L)
-                    tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2], h - t0)
+                    tp, ov = pair_event(r1, r2, r3, vi0 - v[c, 0] - k2 * shiftL, vi1 - v[c, 1], vi2 - v[c, 2],
+                                        (best if best < h else h) - t0)
                     if ov > ovmax:
                         ovmax = ov
                     if t0 + tp < best:

@@ -227,7 +227,8 @@ def _flag_message(flag: int) -> str:
 def kernel_config(state: State, params: SimParams) -> KernelConfig:
     """The kernel's constants for ``state`` under ``params``."""
     gamma = float(params.shear_rate)
-    geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma, params.shell_width)
+    geom = _nl.shell_geometry(float(params.L), float(params.phi_realised), gamma, params.shell_width,
+                              step_strain=gamma * float(state.dt))
     tau_p = float(params.tau_p)
     exact = params.integrator == "exact"  # (without drag both integrators fly straight: the kernel checks)
     return KernelConfig(L=float(params.L), gamma=gamma, e=float(params.e),

@@ -33,7 +33,8 @@ its old neighbours' lists, its new neighbours found from a cell list over the ``
 side ``>= R`` in the frozen box, 27-cell stencil less the cells farther than ``R``, the row
 across the x2 boundary shifted by ``delta_b``) and entered in both lists. The strain horizon is kept by a global rebuild
 (:func:`rebuild`: new ``t_b``, every particle listed afresh, optional spatial sort) before the
-strain since ``t_b`` would pass ``s_max`` (the engine cuts a drift there if needed).
+strain since ``t_b`` would pass ``s_max`` (the engine cuts a drift there if needed); given the
+step's strain, ``s_max`` is rounded down to whole steps (:func:`fitted_horizon`).
 
 Capacity. ``nbr`` has a fixed number of columns; a list that would overflow is reported
 (:data:`LIST_OVERFLOW`) before anything is written, the caller enlarges the record
@@ -62,6 +63,9 @@ SHELL_MAX = 0.9
 #: ``S_MAX_DILUTE`` (fewer collisions per unit strain amortise each rebuild less). [-]
 S_MAX = 0.08
 S_MAX_DILUTE = 0.2
+#: Relative margin of a horizon fitted to whole steps (:func:`fitted_horizon`): above the roundoff
+#: of ``t_b + s_max / gamma - t`` at the longest run times (1e-16 t against 1e-6 dt). [-]
+HORIZON_MARGIN = 1e-6
 DENSE_PHI = 0.2
 #: Range of a shell width given by the caller (``shell_geometry(..., delta=)``). [a]
 SHELL_WIDTH_RANGE = (0.05, 4.0)
@@ -159,13 +163,33 @@ def strain_horizon(phi: float, gamma: float) -> float:
     return S_MAX if phi >= DENSE_PHI else max(S_MAX, S_MAX_DILUTE)
 
 
-def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = None) -> ShellGeometry:
+def fitted_horizon(s_max: float, step_strain: float | None) -> float:
+    """The strain horizon ``s_max`` rounded down to a whole number ``k >= 1`` of steps of strain
+    ``step_strain = gamma dt`` (times ``1 + HORIZON_MARGIN``); unchanged when it is shorter than
+    one step, infinite, or ``step_strain`` is ``None``. [-]
+
+    The engine rebuilds at a step start once less than half a horizon is left
+    (:func:`sheardiff.sim.engine.run_steps`), so a horizon of ``k`` to ``k + 1`` steps rebuilds
+    every ``k`` steps whatever its length: the rounding keeps every rebuild and shrinks the list
+    radius ``R`` (fewer neighbours). The margin keeps a horizon of exactly ``k`` steps from being
+    cut one roundoff short of a step's end.
+    """
+    if step_strain is None or not (step_strain > 0 and math.isfinite(s_max)) or s_max < step_strain:
+        return s_max
+    return math.floor(s_max / step_strain) * step_strain * (1.0 + HORIZON_MARGIN)
+
+
+def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = None,
+                   step_strain: float | None = None) -> ShellGeometry:
     """Choose ``delta_shell``, ``s_max`` and ``R`` for a box ``L`` at volume fraction ``phi``. [a, -]
 
     ``delta`` : the shell width chosen by the caller (a run's ``SimParams.shell_width``, whose
     rule is :func:`sheardiff.settings.shell_width`), in :data:`SHELL_WIDTH_RANGE`; ``None``: the
     engine's own choice below. Any width gives the same collisions (the list stays complete);
     it only trades shell events against neighbours.
+
+    ``step_strain`` : strain of one time step ``gamma dt`` [-]; given, the horizon is fitted to
+    whole steps (:func:`fitted_horizon`), which only shrinks ``R``.
 
     Without ``delta``, ``delta_shell`` is the Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2)
     phi g0_CS)`` clipped to ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path
@@ -184,7 +208,7 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
         if not lo <= delta <= hi:
             raise ValueError(f"shell width must be in [{lo}, {hi}] a; got {delta}")
         delta = float(delta)
-    s_max = strain_horizon(phi, gamma)
+    s_max = fitted_horizon(strain_horizon(phi, gamma), step_strain)
     sig = float(sigma_min(s_max)) if gamma > 0 else 1.0
     R = (2.0 + 2.0 * delta) / sig
     R_cap = (L / 3.0) * (1.0 - 1e-6)
