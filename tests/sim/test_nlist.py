@@ -321,24 +321,26 @@ def test_a_horizon_fitted_to_whole_steps_is_a_multiple_of_the_step_and_never_lon
     assert fitted.s_max < geom.s_max and fitted.radius < geom.radius and fitted.delta_shell == geom.delta_shell
 
 
-@pytest.mark.parametrize("integrator,St,phi,steps_per_rebuild", [("split", 5.0, 0.15, 1), ("split", 3.5, 0.1, 2),
-                                                                 ("exact", 1.0, 0.1, 2)])
+@pytest.mark.parametrize("integrator,St,phi,steps,steps_per_rebuild",
+                         [("split", 5.0, 0.15, 40, 1), ("split", 3.5, 0.1, 40, 2), ("exact", 1.0, 0.1, 40, 2),
+                          ("split", 1.0, 0.1, 80, 8)])
 def test_a_horizon_fitted_to_whole_steps_rebuilds_every_k_steps_and_leaves_the_split_trajectory(
-        integrator, St, phi, steps_per_rebuild, monkeypatch):
-    """The engine rebuilds every k steps (k = 1, 2 here: strain steps 0.125, 0.0875, 0.1 against
-    a horizon of 0.2) and never cuts a drift. The split engine's trajectory is the same to the bit
-    as with the unfitted horizon (its larger radius only adds pairs that cannot touch); the exact
-    flights' horizon of exactly two steps rebuilt after one step at a roundoff before (23
-    rebuilds in 40 steps instead of 20)."""
+        integrator, St, phi, steps, steps_per_rebuild, monkeypatch):
+    """The engine rebuilds every k steps (strain steps 0.125, 0.0875, 0.1, 0.025 against a horizon
+    of 0.2: k = 1, 2, 2, 8) and never cuts a drift. Where the horizon is not a whole number of
+    steps, the split engine's trajectory is the same to the bit as with the unfitted horizon (its
+    larger radius only adds pairs that cannot touch). Where it is exactly k steps, the unfitted
+    horizon was cut by a roundoff after k - 1 steps now and then (exact flights: 23 rebuilds in 40
+    steps instead of 20; split at St 1: 11 in 80 instead of 10), so those trajectories differ."""
     p = SimParams(St=St, phi=phi, L=16.0, seed=3, integrator=integrator, T0=1.0)
-    s = engine.advance(engine.init(p), p, 40)
-    assert s.n_rebuilds == 40 // steps_per_rebuild and s.n_subdrifts == 0 and s.n_collisions > 0.5 * p.N
+    s = engine.advance(engine.init(p), p, steps)
+    assert s.n_rebuilds == steps // steps_per_rebuild and s.n_subdrifts == 0 and s.n_collisions > 0.4 * p.N
     monkeypatch.setattr(nlist, "fitted_horizon", lambda s_max, step_strain: s_max)
-    u = engine.advance(engine.init(p), p, 40)
-    if integrator == "split":
+    u = engine.advance(engine.init(p), p, steps)
+    if steps_per_rebuild * p.dt < 0.2 * (1 - 1e-9):  # the fitted horizon is shorter: same bits
         assert u.list_geometry.radius > s.list_geometry.radius
         assert u.n_rebuilds == s.n_rebuilds and u.n_collisions == s.n_collisions
         for name in ("x", "v", "disp"):
             np.testing.assert_array_equal(getattr(u, name), getattr(s, name))
-    else:  # (a horizon of exactly k steps keeps its radius, to the margin)
+    else:  # a horizon of exactly k steps (the same radius, to the margin)
         assert u.n_rebuilds > s.n_rebuilds

@@ -171,8 +171,9 @@ def fitted_horizon(s_max: float, step_strain: float | None) -> float:
     The engine rebuilds at a step start once less than half a horizon is left
     (:func:`sheardiff.sim.engine.run_steps`), so a horizon of ``k`` to ``k + 1`` steps rebuilds
     every ``k`` steps whatever its length: the rounding keeps every rebuild and shrinks the list
-    radius ``R`` (fewer neighbours). The margin keeps a horizon of exactly ``k`` steps from being
-    cut one roundoff short of a step's end.
+    radius ``R`` (fewer neighbours). The margin keeps a horizon of exactly ``k`` steps (St 1: 0.2 =
+    8 x 0.025) from ending one roundoff before a step's end, which rebuilt it after ``k - 1``
+    steps now and then (so those trajectories changed with the margin; the physics did not).
     """
     if step_strain is None or not (step_strain > 0 and math.isfinite(s_max)) or s_max < step_strain:
         return s_max
