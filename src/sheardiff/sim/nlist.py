@@ -177,7 +177,8 @@ def fitted_horizon(s_max: float, step_strain: float | None) -> float:
     """
     if step_strain is None or not (step_strain > 0 and math.isfinite(s_max)) or s_max < step_strain:
         return s_max
-    return math.floor(s_max / step_strain) * step_strain * (1.0 + HORIZON_MARGIN)
+    k = math.floor(s_max / step_strain * (1.0 + 1e-12))  # (a ratio of 8 - 1e-15 is 8 steps)
+    return k * step_strain * (1.0 + HORIZON_MARGIN)
 
 
 def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = None,
@@ -190,7 +191,8 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
     it only trades shell events against neighbours.
 
     ``step_strain`` : strain of one time step ``gamma dt`` [-]; given, the horizon is fitted to
-    whole steps (:func:`fitted_horizon`), which only shrinks ``R``.
+    whole steps (:func:`fitted_horizon`), which shrinks ``R`` (or keeps it, to the margin, where
+    the horizon is a whole number of steps already).
 
     Without ``delta``, ``delta_shell`` is the Enskog mean free path ``1 / (sqrt(2) n pi (2a)^2 g0_CS) = a / (3 sqrt(2)
     phi g0_CS)`` clipped to ``[SHELL_MIN, SHELL_MAX]`` (a shell much thinner than the free path
