@@ -81,9 +81,9 @@ def test_snapshot_of_a_gsd_frame_is_a_non_trivial_picture(tmp_path):
 
 
 def test_the_report_rendered_beside_the_figures_is_the_one_rendered_after_them(store, tmp_path):
-    """make_all(parallel=True) renders the report and the homogeneity figure in a second process:
-    the same figures in the same order, the same report (but for its time stamp) and the same
-    homogeneity image as one process drawing everything in turn."""
+    """make_all(parallel=True) renders the report's text in a second process while this one draws
+    the figures: the same figures in the same order, the same report (but for its time stamp) and
+    the same homogeneity image as one process doing everything in turn."""
     serial = make_all(store, tmp_path / "serial", parallel=False)
     beside = make_all(store, tmp_path / "beside", parallel=True)
     assert [p.name for p in beside["figures"]] == [p.name for p in serial["figures"]]

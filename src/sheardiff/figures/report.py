@@ -134,9 +134,10 @@ def homogeneity_section(runs) -> list[str]:
     return lines + [""]
 
 
-def render(study, figures=()) -> str:
-    """report.md's text: :func:`render_body` and the list of ``figures`` (paths; the PNGs linked)."""
-    return render_body(study) + "".join(line + "\n" for line in figure_lines(figures))
+def render(study, figures=(), body: str | None = None) -> str:
+    """report.md's text: :func:`render_body` (``body``, when it was rendered already) and the list
+    of ``figures`` (paths; the PNGs linked)."""
+    return (render_body(study) if body is None else body) + "".join(line + "\n" for line in figure_lines(figures))
 
 
 def figure_lines(figures) -> list[str]:
@@ -239,6 +240,5 @@ def write_report(study, path, figures=(), body: str | None = None) -> Path:
     already, else rendered here from ``study``); returns its path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    text = (render_body(study) if body is None else body) + "".join(line + "\n" for line in figure_lines(figures))
-    atomic_write_bytes(path, text.encode())
+    atomic_write_bytes(path, render(study, figures, body).encode())
     return path

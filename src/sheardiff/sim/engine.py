@@ -391,7 +391,7 @@ def melt(x, params: SimParams, rng, collisions_per_particle: float = _seed.MELT_
     :mod:`sheardiff.settings`) for ``collisions_per_particle`` collisions per particle; returns the
     wrapped positions. [a]"""
     mp = replace(params, St=None, tau_p=math.inf, shear_rate=0.0, T0=1.0, start="given", e=1.0, dt=MELT_DT,
-                 shell_width=_nl.default_shell_width(params.phi))
+                 shell_width=_nl.default_shell_width(float(params.phi_realised)))
     s = make_state(x, _seed.maxwellian(x.shape[0], 1.0, rng), MELT_DT)
     target = 0.5 * collisions_per_particle * x.shape[0]
     while s.n_collisions < target:

@@ -137,9 +137,15 @@ def truncated_normal_moments(mean, var):
     """
     mu, v = np.broadcast_arrays(np.asarray(mean, float), np.asarray(var, float))
     out = np.empty((4, mu.size))
-    for n, (m, s2) in enumerate(zip(mu.ravel(), v.ravel())):
-        out[:, n] = _moments(float(m), float(s2))
+    _moments_into(np.ascontiguousarray(mu).ravel(), np.ascontiguousarray(v).ravel(), out)
     return out.reshape((4,) + mu.shape)
+
+
+@njit(**JIT_FLAGS)
+def _moments_into(mu, var, out):
+    """:func:`_moments` of every ``(mu[n], var[n])`` into ``out[:, n]`` (compiled loop)."""
+    for n in range(mu.shape[0]):
+        out[0, n], out[1, n], out[2, n], out[3, n] = _moments(mu[n], var[n])
 
 
 @njit(**JIT_FLAGS)
