@@ -95,3 +95,44 @@ def test_the_shell_event_bound_never_hides_an_event_inside_the_window():
         else:
             assert t == shell_root(e1, e2, e3, w1, w2, w3, delta)
     assert 100 < n_skipped < 300, n_skipped  # both branches are exercised
+
+
+@pytest.mark.parametrize("n", [0, 1, 2, 4, 5, 6, 17, 64, 1000])
+def test_calendar_heapify_orders_a_four_ary_heap_whose_keys_are_the_event_times(n):
+    """Floyd's build: every slot's time is not later than its four children's, ``key`` holds the
+    times in heap order and ``pos`` inverts ``heap``; popping the root repeatedly (a reference
+    sift-down in Python) yields the times in sorted order. Ties and ``inf`` included."""
+    from sheardiff.sim.collide import calendar_heapify
+
+    rng = np.random.default_rng(n)
+    N = n + 7  # particles outside the heap too
+    ct = np.round(rng.random(N), 2)  # ties
+    ct[rng.random(N) < 0.1] = np.inf
+    members = rng.permutation(N)[:n]
+    heap = np.arange(N)
+    heap[:n] = members
+    pos = np.full(N, -1)
+    pos[members] = np.arange(n)
+    key = np.full(N, np.nan)
+    calendar_heapify(ct, heap, key, pos, n)
+    assert sorted(heap[:n].tolist()) == sorted(members.tolist())
+    np.testing.assert_array_equal(key[:n], ct[heap[:n]])
+    np.testing.assert_array_equal(pos[heap[:n]], np.arange(n))
+    for k in range(1, n):
+        assert key[(k - 1) // 4] <= key[k]
+    # pop everything with a plain reference sift-down: the sorted times come out
+    h, out = list(key[:n]), []
+    while h:
+        out.append(h[0])
+        last = h.pop()
+        if h:
+            h[0], k = last, 0
+            while True:
+                kids = [c for c in range(4 * k + 1, min(4 * k + 5, len(h)))]
+                if not kids:
+                    break
+                c = min(kids, key=lambda c: h[c])
+                if h[c] >= h[k]:
+                    break
+                h[k], h[c], k = h[c], h[k], c
+    np.testing.assert_array_equal(out, np.sort(ct[members]))

@@ -16,7 +16,7 @@ number of collisions per unit time stays finite. ``t_c = 0`` is the plain rule, 
 Drift: during the straight-line part of a kick-drift-kick step every particle flies freely;
 contact times of the listed neighbour pairs are exact roots of ``|r + g t|^2 = (2a)^2`` and
 shell events (:mod:`.nlist`) exact roots of ``|e_i + w_i t| = delta_shell``; both are processed
-in time order from one binary heap (many per particle if they happen). Each particle keeps its
+in time order from one 4-ary heap (many per particle if they happen). Each particle keeps its
 own local time; after an event only the particles involved are re-predicted, with their list
 neighbours, and stale events are recognised by per-particle event counters.
 """
@@ -123,12 +123,15 @@ def is_encounter(last_a, last_b, id_a, id_b):
 # ---------------------------------------------------------------- event calendar
 class Calendar(NamedTuple):
     """One pending event per particle; the particles that have one inside the drift form an
-    indexed binary min-heap (no stale entries; the others are not in it, ``pos = -1``).
+    indexed 4-ary min-heap (no stale entries; the others are not in it, ``pos = -1``).
 
     t : time of particle i's earliest predicted event in the drift (``inf`` = none), (N,). [time]
     partner : the other particle, or :data:`SHELL_EVENT` / :data:`NO_EVENT`, (N,). [-]
     pcount : the partner's event counter when the event was predicted (stale test), (N,). [-]
-    heap : particle ids in heap order by ``t`` (the first n_heap entries), (N,);
+    heap : particle ids in heap order by ``t`` (the first n_heap entries; the children of slot
+        ``k`` are ``4k+1 .. 4k+4``), (N,);
+    key : their times, ``key[k] = t[heap[k]]``, (N,): a sift compares the four children in one
+        cache line instead of loading ``t`` of each child id (``benchmarks/README.md``, 0.6.3). [time]
     pos : position of each particle in it or -1, (N,). [-]
     """
 
@@ -136,6 +139,7 @@ class Calendar(NamedTuple):
     partner: np.ndarray
     pcount: np.ndarray
     heap: np.ndarray
+    key: np.ndarray
     pos: np.ndarray
 
 
@@ -143,32 +147,42 @@ class Calendar(NamedTuple):
 def new_calendar(N):
     """Calendar storage for ``N`` particles (filled by :func:`drift`)."""
     return Calendar(np.full(N, np.inf), np.full(N, NO_EVENT, dtype=np.int64), np.zeros(N, dtype=np.int64),
-                    np.arange(N), np.arange(N))
+                    np.arange(N), np.full(N, np.inf), np.arange(N))
 
 
 @njit(**JIT_FLAGS)
-def calendar_heapify(ct, heap, pos, n):
-    """Order the particles ``heap[:n]`` (their ``pos`` set) into a heap by ``ct`` (Floyd, O(n)).
+def calendar_heapify(ct, heap, key, pos, n):
+    """Order the particles ``heap[:n]`` (their ``pos`` set) into a 4-ary heap by ``ct`` (Floyd,
+    O(n)), with ``key[k] = ct[heap[k]]`` (:class:`Calendar`).
 
     The sift-down is written out here, as the heap updates are in :func:`drift`: a helper taking
     the arrays would pay their reference counts at every call (see :func:`.box.wrap_point`)."""
-    for k0 in range(n // 2 - 1, -1, -1):
+    for k in range(n):
+        key[k] = ct[heap[k]]
+    for k0 in range((n - 2) // 4, -1, -1):
         i = heap[k0]
-        ti = ct[i]
+        ti = key[k0]
         k = k0
-        while True:  # the smaller children move up into the hole
-            c = 2 * k + 1
+        while True:  # the smallest child moves up into the hole (the first of equal ones)
+            c = 4 * k + 1
             if c >= n:
                 break
-            if c + 1 < n and ct[heap[c + 1]] < ct[heap[c]]:
-                c += 1
-            j = heap[c]
-            if ct[j] >= ti:
+            c_end = c + 4 if c + 4 <= n else n
+            c_min = c
+            tb = key[c]
+            for cc in range(c + 1, c_end):
+                if key[cc] < tb:
+                    tb = key[cc]
+                    c_min = cc
+            if tb >= ti:
                 break
+            j = heap[c_min]
             heap[k] = j
+            key[k] = tb
             pos[j] = k
-            k = c
+            k = c_min
         heap[k] = i
+        key[k] = ti
         pos[i] = k
 
 
@@ -300,6 +314,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     partner = cal.partner
     pcount = cal.pcount
     heap = cal.heap
+    hkey = cal.key
     pos = cal.pos
     virial = acc.virial
     energy_loss = acc.energy_loss
@@ -368,7 +383,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
             ct[a] = np.inf
             partner[a] = NO_EVENT
             pos[a] = -1
-    calendar_heapify(ct, heap, pos, n_heap)
+    calendar_heapify(ct, heap, hkey, pos, n_heap)
     n_events = 0
     max_events = cfg.max_events_per_particle * N
     yhat = nl.yhat
@@ -655,32 +670,41 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         continue
                     i = heap[n_heap]
                     ti = ct[i]
-                # move particle i (time ti) from slot kk to its place in the heap: the larger
-                # parents move down into the hole, or the smaller children up (written out, as in
-                # calendar_heapify)
-                if kk > 0 and ct[heap[(kk - 1) >> 1]] > ti:
+                # move particle i (time ti) from slot kk to its place in the 4-ary heap: the later
+                # parents move down into the hole, or the earliest children up (written out, as
+                # in calendar_heapify)
+                if kk > 0 and hkey[(kk - 1) >> 2] > ti:
                     while kk > 0:
-                        up = (kk - 1) >> 1
-                        j = heap[up]
-                        if ct[j] <= ti:
+                        up = (kk - 1) >> 2
+                        tu = hkey[up]
+                        if tu <= ti:
                             break
+                        j = heap[up]
                         heap[kk] = j
+                        hkey[kk] = tu
                         pos[j] = kk
                         kk = up
                 else:
                     while True:
-                        c = 2 * kk + 1
+                        c = 4 * kk + 1
                         if c >= n_heap:
                             break
-                        if c + 1 < n_heap and ct[heap[c + 1]] < ct[heap[c]]:
-                            c += 1
-                        j = heap[c]
-                        if ct[j] >= ti:
+                        c_end = c + 4 if c + 4 <= n_heap else n_heap
+                        c_min = c
+                        tb = hkey[c]
+                        for cc in range(c + 1, c_end):
+                            if hkey[cc] < tb:
+                                tb = hkey[cc]
+                                c_min = cc
+                        if tb >= ti:
                             break
+                        j = heap[c_min]
                         heap[kk] = j
+                        hkey[kk] = tb
                         pos[j] = kk
-                        kk = c
+                        kk = c_min
                 heap[kk] = i
+                hkey[kk] = ti
                 pos[i] = kk
         if grown < 0:
             break
