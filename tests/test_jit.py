@@ -7,8 +7,9 @@ from sheardiff import _jit
 def _tree(root):
     (root / "sim" / "__pycache__").mkdir(parents=True)
     (root / "__pycache__").mkdir()
-    (root / "sim" / "collide.py").write_text("def drift():\n    return 1\n")
-    (root / "sim" / "engine.py").write_text("def run_steps():\n    return 2\n")
+    (root / "sim" / "collide.py").write_text("import numba\ndef drift():\n    return 1\n")
+    (root / "sim" / "engine.py").write_text("import numba\ndef run_steps():\n    return 2\n")
+    (root / "cli.py").write_text("def main():\n    return 0\n")  # no kernel
     cached = [root / "sim" / "__pycache__" / "engine.run_steps-1.py311.nbi",
               root / "sim" / "__pycache__" / "engine.run_steps-1.py311.1.nbc"]
     for f in cached:
@@ -30,7 +31,11 @@ def test_an_edit_of_a_callee_file_drops_the_callers_cached_kernels(tmp_path):
     assert not _jit.drop_stale_caches(tmp_path)
     assert all(f.exists() for f in cached)
 
-    (tmp_path / "sim" / "collide.py").write_text("def drift():\n    return 3\n")  # the callee only
+    (tmp_path / "cli.py").write_text("def main():\n    return 1\n")  # no numba in it: caches kept
+    assert not _jit.drop_stale_caches(tmp_path)
+    assert all(f.exists() for f in cached)
+
+    (tmp_path / "sim" / "collide.py").write_text("import numba\ndef drift():\n    return 3\n")  # the callee only
     assert _jit.drop_stale_caches(tmp_path)
     assert not any(f.exists() for f in cached)
 

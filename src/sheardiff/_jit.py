@@ -16,8 +16,8 @@ Stale caches (:func:`drop_stale_caches`, run once when this module is imported).
 cached kernel only against its *own* source file: ``engine.run_steps`` calls
 ``collide.drift``, which is compiled into it, so after an edit of ``collide.py`` alone the cache
 of ``run_steps`` still holds the old drift (and, when a record such as the event calendar gained
-a field, crashes on the new one). The package's sources are therefore hashed at import; when the
-hash differs from the one stored beside the caches, every cached kernel of the package is
+a field, crashes on the new one). The package's kernel sources (the files that mention numba)
+are therefore hashed at import; when the hash differs from the one stored beside the caches, every cached kernel of the package is
 deleted and compiled afresh. An installed release changes all its files at once, so this only
 ever acts in a working tree; a tree that cannot be written is left alone.
 """
@@ -36,11 +36,15 @@ STAMP_NAME = "sheardiff-kernels.sha256"
 
 
 def source_digest(root: Path) -> str:
-    """SHA-256 of every ``*.py`` file under ``root`` (relative paths and contents, sorted)."""
+    """SHA-256 of the kernel sources under ``root``: every ``*.py`` file that mentions numba
+    (relative paths and contents, sorted). Only such a file can hold a kernel or a function
+    compiled into one, so an edit elsewhere (a figure, the CLI) keeps the caches."""
     h = hashlib.sha256()
     for f in sorted(root.rglob("*.py")):
-        h.update(f.relative_to(root).as_posix().encode() + b"\0")
-        h.update(f.read_bytes() + b"\0")
+        text = f.read_bytes()
+        if b"numba" in text:
+            h.update(f.relative_to(root).as_posix().encode() + b"\0")
+            h.update(text + b"\0")
     return h.hexdigest()
 
 

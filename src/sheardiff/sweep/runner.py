@@ -16,7 +16,10 @@ running task, which the scheduler runs again on another worker.
 Where the work runs:
 
 - no address: a ``LocalCluster`` sized to the machine (``workers`` processes, 1 thread
-  each, numba/BLAS threads pinned to 1 so the processes do not oversubscribe the cores);
+  each, numba/BLAS threads pinned to 1 so the processes do not oversubscribe the cores, and
+  without Dask's ``MALLOC_TRIM_THRESHOLD_``, which makes every large allocation fault its pages
+  in afresh: :mod:`sheardiff.sweep.allocator`; a task on someone else's worker resets the
+  thresholds itself);
 - ``scheduler="tcp://host:8786"``: the user's running scheduler (dask-jobqueue,
   dask-kubernetes, ``dask scheduler`` + ``dask worker`` ...), used unchanged;
 - ``client=``: an existing ``distributed.Client`` (tests, notebooks).
@@ -33,6 +36,7 @@ from dataclasses import dataclass, field
 from sheardiff.errors import SchedulerError
 from sheardiff.store import STATUS_COMPLETE, STATUS_FAILED, Store, format_exception, normalise_inputs, run_key
 
+from .allocator import dask_config_without_trim, restore_adaptive_thresholds
 from .claims import DEFAULT_CLAIM_TIMEOUT_S, Claims
 from .cost import order_by_cost
 
@@ -70,6 +74,7 @@ def execute_point(inputs: dict, run_fn=None) -> dict:
     ``xarray.Dataset`` in that layout; any exception becomes the stored error text.
     """
     run_fn = simulate_point if run_fn is None else run_fn
+    restore_adaptive_thresholds()  # a Dask worker's MALLOC_TRIM_THRESHOLD_ (sweep/allocator.py)
     t0 = time.perf_counter()
     try:
         out = run_fn(**inputs)
@@ -158,8 +163,9 @@ def connect(scheduler: str | None = None, workers: int | None = None,
         from sheardiff.params import ParameterError
 
         raise ParameterError(f"workers must be >= 1; got {workers}")
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                           silence_logs=logging.ERROR, env=dict(WORKER_ENV))
+    with dask_config_without_trim():  # glibc's adaptive malloc thresholds (sweep/allocator.py)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                               silence_logs=logging.ERROR, env=dict(WORKER_ENV))
     client = Client(cluster)
     try:
         yield client
