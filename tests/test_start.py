@@ -108,3 +108,48 @@ def test_cli_simulate_start_hot_reports_the_start(tmp_path):
     assert s["start"] == "hot" and s["T0"] == pytest.approx(hot_start_temperature(5.0, s["inputs"]["phi"]))
     bad = CliRunner().invoke(main, ["simulate", "--St", "5", "--phi", "0.1", "--start", "cold", "--T0", "2"])
     assert bad.exit_code == 2 and "start='cold' means T0 = 0" in bad.output
+
+
+def test_theory_start_is_the_a_priori_steady_state_ignited_or_quenched():
+    from sheardiff import theory
+    from sheardiff.settings import regime
+
+    for St, phi, kind in ((10.0, 0.3, "ignited"), (1.0, 0.05, "quenched")):
+        p = SimParams(St=St, phi=phi, L=16.0, start="theory")
+        assert p.start == "theory" and p.T0 == pytest.approx(theory.a_priori_temperature(St, phi))
+        br = theory.ignited(St, phi, 1.0)
+        got, k = regime([b.tau_p_over_tau_c for b in br], [b.T for b in br])
+        assert got == kind
+        if kind == "ignited":  # the branch whose tau_c sets the time step
+            assert p.T0 == pytest.approx(br[k].T)
+        else:  # the quenched T: far below the ignited closure's hot start
+            assert p.T0 == pytest.approx(theory.quenched(St, phi, 1.0).T)
+            assert p.T0 < 1e-2 * hot_start_temperature(St, phi)
+    assert run_key({"St": 5, "phi": 0.1, "start": "theory"}) not in (
+        run_key({"St": 5, "phi": 0.1}), run_key({"St": 5, "phi": 0.1, "start": "hot"}))
+    with pytest.raises(ParameterError, match="start='theory' needs shear"):
+        SimParams(phi=0.1, L=16.0, shear_rate=0.0, tau_p=5.0, start="theory")
+
+
+def test_a_theory_start_reaches_the_steady_state_of_a_cold_start_sooner():
+    """The same steady T (within the errors of both) after fewer collisions: the heating from
+    T = 0 is what a theory start skips (St 5, phi 0.2, where it is most of a cold run)."""
+    import sheardiff
+
+    kw = dict(St=5.0, phi=0.2, L=12.0, collisions_per_particle=100.0, seed=1)
+    cold = sheardiff.simulate(**kw).summary()
+    warm = sheardiff.simulate(start="theory", **kw).summary()
+    err = np.hypot(cold["T_ij_err"][0][0], warm["T_ij_err"][0][0])
+    assert abs(warm["T"] - cold["T"]) < 4.0 * err + 0.02 * cold["T"]
+    assert warm["window_start"] < cold["window_start"]
+    assert warm["total_collisions"] < cold["total_collisions"]
+
+
+def test_reproduce_starts_the_study_at_the_theory_and_cold_keeps_the_papers_keys():
+    from sheardiff.cli.reproduce import FULL, study_points
+
+    pts = study_points(FULL)
+    assert len(pts) == 24 and {p["start"] for p in pts} == {settings.STUDY_START} == {"theory"}
+    cold = study_points(FULL, start="cold")
+    assert all("start" not in p for p in cold)
+    assert run_key(cold[0]) == run_key({k: v for k, v in pts[0].items() if k != "start"})

@@ -108,10 +108,11 @@ class SimParams:
     T0 : initial granular temperature; 0 = velocities equal the local fluid velocity; ``None`` =
         chosen by ``start`` (the field then holds the chosen value). [(gamma a)^2]
     start : how the run starts: ``"cold"`` (``T0 = 0``, the particles move with the fluid),
-        ``"hot"`` (``T0`` at the ignited branch of the kinetic theory, the rule
+        ``"hot"`` (``T0`` at the ignited branch of the kinetic theory), ``"theory"`` (``T0`` at the
+        theory's a-priori steady state, ignited or quenched; both rules in
         :func:`sheardiff.settings.initial_temperature`) or ``"given"`` (an explicit ``T0 > 0``);
-        ``None`` = ``"cold"`` if ``T0`` is 0 or not given, else ``"given"``. A hot start with
-        ``T0 > 0`` keeps that ``T0`` (a summary's inputs fed back). [-]
+        ``None`` = ``"cold"`` if ``T0`` is 0 or not given, else ``"given"``. A hot or theory start
+        with ``T0 > 0`` keeps that ``T0`` (a summary's inputs fed back). [-]
     seed : RNG seed; same seed and build give a bit-identical run. [-]
     collisions_per_particle : collisions each particle experiences during averaging. [-]
     dt_factor : the paper rule's ``dt = min(tau_p, tau_c) / dt_factor`` (section II: 50). [-]
@@ -241,10 +242,10 @@ class SimParams:
             _check(bool(T0), "start='given' needs T0 > 0")
         elif not T0:
             _check(self.shear_rate > 0 and math.isfinite(self.St),
-                   "start='hot' needs shear (shear_rate > 0) and drag (St finite)")
+                   f"start={start!r} needs shear (shear_rate > 0) and drag (St finite)")
             from sheardiff.settings import initial_temperature
 
-            T0 = initial_temperature("hot", St=float(self.St), phi=self.phi, e=self.e, shear_rate=self.shear_rate)
+            T0 = initial_temperature(start, St=float(self.St), phi=self.phi, e=self.e, shear_rate=self.shear_rate)
         object.__setattr__(self, "T0", float(T0))
         object.__setattr__(self, "start", start)
 

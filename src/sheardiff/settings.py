@@ -131,12 +131,21 @@ def regime(ignited_ratio, ignited_T) -> tuple[str, int | None]:
 
 
 #: How a run may start (``SimParams.start``): ``"cold"`` = ``T0 = 0`` (every run of the paper),
-#: ``"hot"`` = ``T0`` on the ignited branch of the kinetic theory, ``"given"`` = an explicit ``T0``.
-START_RULES = ("cold", "hot", "given")
+#: ``"hot"`` = ``T0`` on the ignited branch of the kinetic theory, ``"theory"`` = ``T0`` at the
+#: theory's a-priori steady state (the state whose ``tau_c`` sets the time step: ignited or quenched
+#: by the paper's regime rule), ``"given"`` = an explicit ``T0``.
+START_RULES = ("cold", "hot", "theory", "given")
+#: Start of the runs of ``sheardiff reproduce`` (``--start``). The paper starts every run cold, and
+#: the heating from ``T = 0`` took 38 % of the full study's collisions (53-65 % at its densest St 5
+#: and 10 points); started at the theory's steady ``T`` a run reaches the same state after the
+#: transient's minimum (at the study's 24 points ``T``, ``D22``, ``D33`` within the scatter between
+#: seeds of cold starts: benchmarks/README.md, 0.6.4; docs/theory.md section 10). Not a start for
+#: points with two steady states (section 12 there); ``reproduce --start cold`` is the paper's protocol.
+STUDY_START = "theory"
 
 
 def initial_temperature(start: str, *, St: float, phi: float, e: float = 1.0, shear_rate: float = 1.0) -> float:
-    """``T0`` of a cold (0) or hot start. [(gamma a)^2]
+    """``T0`` of a cold (0), hot or theory start. [(gamma a)^2]
 
     Hot: the hottest steady root of the ignited closure (docs/theory.md section 3), never below
     the marginal ignited state ``omega tau_p = 5/2`` at which the dilute ignited pair is born
@@ -144,15 +153,23 @@ def initial_temperature(start: str, *, St: float, phi: float, e: float = 1.0, sh
     ignited steady state where a cold start stays quenched (Tsao & Koch 1995; docs/theory.md
     section 10).
 
-    start : ``"cold"`` or ``"hot"``. St : Stokes number, finite. [-] phi : volume fraction. [-]
-    e : restitution coefficient. [-] shear_rate : gamma ``> 0``. [1/time]
+    Theory: the a-priori steady ``T`` of the paper's section II (:func:`sheardiff.theory.a_priori_temperature`:
+    the hottest ignited root with ``tau_p/tau_c > IGNITION_RATIO``, else the quenched ``T``), so
+    that a run starts near the state a cold start would heat up to, not above a quenched one.
+
+    start : ``"cold"``, ``"hot"`` or ``"theory"``. St : Stokes number, finite. [-]
+    phi : volume fraction. [-] e : restitution coefficient. [-] shear_rate : gamma ``> 0``. [1/time]
     """
     if start == "cold":
         return 0.0
+    if start == "theory":
+        from sheardiff import theory
+
+        return float(theory.a_priori_temperature(St, phi, e, shear_rate))
     if start != "hot":
         from sheardiff.params import ParameterError
 
-        raise ParameterError(f"initial_temperature knows start 'cold' or 'hot'; got {start!r}")
+        raise ParameterError(f"initial_temperature knows start 'cold', 'hot' or 'theory'; got {start!r}")
     from sheardiff.theory.bistability import hot_start_temperature
 
     return float(hot_start_temperature(St, phi, e, shear_rate))

@@ -153,7 +153,7 @@ class RunSpec:
     def key_inputs(self) -> dict:
         """:meth:`inputs` without the derived one of ``St``/``tau_p`` (``tau_p`` with shear, ``St``
         without), without ``tc_time`` when it is 0 (the TC model off gives the plain model bit for
-        bit, so such runs keep their keys), without ``integrator`` when it is ``"split"``, and with ``start`` only for a hot start (a cold start is
+        bit, so such runs keep their keys), without ``integrator`` when it is ``"split"``, and with ``start`` only for a hot or theory start (a cold start is
         ``T0 = 0``, a given one ``T0 > 0``): the canonical content of a store key."""
         d = self.inputs()
         d.pop("tau_p" if self.params.shear_rate > 0 else "St")
@@ -161,7 +161,7 @@ class RunSpec:
             d.pop("tc_time")
         if d.get("integrator") == "split":  # the integrator of every run from before the option
             d.pop("integrator")
-        # ``start`` is said only where ``T0`` alone does not say it (a hot start): the keys of cold
+        # ``start`` is said only where ``T0`` alone does not say it (a hot or theory start): the keys of cold
         # starts and of explicit T0 stay those of runs from before the start option
         if d["start"] == ("cold" if not d["T0"] else "given"):
             d.pop("start")

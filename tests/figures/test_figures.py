@@ -250,3 +250,15 @@ def test_diffusion_section_uses_the_points_of_the_paper_tables_and_its_rms_is_th
     assert tab["all"]["eq9"]["22"] == pytest.approx(float(np.sqrt(np.nanmean(rel**2))))
     text = diffusion_section(study)
     assert f"{100 * tab['all']['corr']['33']:.1f} %" in text
+
+
+def test_report_says_how_the_runs_started(study):
+    import pandas as pd
+
+    from sheardiff.figures.report import _starts
+
+    n = len(study.runs)
+    assert f"starts: cold ({n})." in render(study)  # the tiny store's runs are cold starts
+    mixed = pd.DataFrame({"start": ["theory", "cold", None, "theory"]})
+    assert _starts(mixed) == "cold (2), theory (2)"  # a run without the label was cold
+    assert _starts(pd.DataFrame({"St": [1.0]})) == "cold (1)"

@@ -135,9 +135,10 @@ def format_summary(result) -> str:
 @click.option("--shear-rate", "shear_rate", default="1", show_default=True, metavar="FLOAT", help="Shear rate gamma >= 0.")
 @click.option("--T0", "T0", default="0", show_default=True, metavar="FLOAT",
               help="Initial granular temperature (> 0: an explicit start, 'given').")
-@click.option("--start", "start", default=None, type=click.Choice(["cold", "hot", "given"]),
-              help="cold: T0 = 0 (default); hot: T0 on the ignited branch of the kinetic theory "
-                   "(sheardiff.settings.initial_temperature); given: the --T0 value.")
+@click.option("--start", "start", default=None, type=click.Choice(["cold", "hot", "theory", "given"]),
+              help="cold: T0 = 0 (default); hot: T0 on the ignited branch of the kinetic theory; theory: "
+                   "T0 at the theory's a-priori steady state, ignited or quenched (shorter transients; "
+                   "both in sheardiff.settings.initial_temperature); given: the --T0 value.")
 @click.option("--seed", "seed", default=0, show_default=True, type=int, help="RNG seed.")
 @click.option("--collisions-per-particle", "collisions_per_particle", default="600", show_default=True,
               metavar="FLOAT", help="Collisions per particle during the averaging.")

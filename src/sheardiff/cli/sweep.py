@@ -32,7 +32,7 @@ def parse_starts(text: str) -> list[str]:
     starts = [t.strip() for t in str(text).split(",") if t.strip()]
     bad = [t for t in starts if t not in START_RULES or t == "given"]
     if not starts or bad:
-        raise ParameterError(f"--start must be 'cold', 'hot' or 'cold,hot'; got {text!r}")
+        raise ParameterError(f"--start must be a comma list of 'cold', 'hot', 'theory' (e.g. 'cold,hot'); got {text!r}")
     return starts
 
 
@@ -84,7 +84,8 @@ def sweep_options(f):
 @click.option("--L", "L", default=f"{PAPER.L:g}", show_default=True,
               help="Box sides [a]: one value, a list '32,48,64' or a range (a sweep axis).")
 @click.option("--start", "start", default="cold", show_default=True,
-              help="Starts: 'cold' (T0 = 0), 'hot' (T0 on the ignited branch) or both 'cold,hot' (a sweep axis).")
+              help="Starts: 'cold' (T0 = 0), 'hot' (T0 on the ignited branch), 'theory' (T0 at the theory's "
+                   "a-priori steady state) or a list such as 'cold,hot' (a sweep axis).")
 @click.option("--collisions-per-particle", type=float, default=PAPER.collisions_per_particle, show_default=True,
               help="Collisions per particle during averaging.")
 @click.option("--max-time", type=float, default=None, help="Cap on simulated time per run [1/gamma].")

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from sheardiff.store import atomic_write_bytes, code_version
 
@@ -148,6 +149,17 @@ def figure_lines(figures) -> list[str]:
                                  if str(p).endswith(".png")] + [""]
 
 
+def _starts(runs) -> str:
+    """``"theory (24)"``, ``"cold (20), theory (4)"``: how the runs started (a run from before the
+    start option, without the column, was cold; docs/theory.md section 10)."""
+    if "start" in runs:
+        starts = runs["start"].fillna("cold").astype(str)
+    else:
+        starts = pd.Series(["cold"] * len(runs), dtype=str)
+    counts = starts.value_counts().sort_index()
+    return ", ".join(f"{name} ({n})" for name, n in counts.items()) if len(counts) else "none"
+
+
 def render_body(study) -> str:
     """report.md's text before the list of figures (it needs only the study, so it can be
     rendered beside the figures: :func:`sheardiff.figures.make_all`)."""
@@ -162,7 +174,7 @@ def render_body(study) -> str:
         lines += [f"**{study.variant}.** Numbers below are from this reduced study, not the paper's sizes.", ""]
     n_runs = len(study.runs)
     lines.append(f"Runs used: {n_runs} complete; (St, phi) points: {len(pts)}; e = {study.e:g}; "
-                 f"failed runs in the store: {len(study.failed)}.")
+                 f"failed runs in the store: {len(study.failed)}; starts: {_starts(study.runs)}.")
     for note in study.notes:
         lines.append(f"- note: {note}")
     if len(study.failed):
