@@ -22,10 +22,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from .analysis.steady import detect_steady_state, plateau_candidate
-from .analysis.stress import granular_temperature, kinetic_stress
+from .analysis.stress import granular_temperature, kinetic_stress, peculiar_velocity_into
 from .params import ParameterError
 from .result import Result
-from .samplers import Frame, Output, default_samplers
+from .samplers import Frame, Frames, Output, default_samplers
 from .spec import RunSpec
 
 __all__ = ["Simulation", "SimulationError", "Context", "RUN_OUTPUTS", "CHECKPOINT_EVERY_S"]
@@ -286,14 +286,17 @@ class Simulation:
         return self._frames([self.state])[0]
 
     def _frames(self, states):
-        """Frames of consecutive sample states (peculiar velocities in one vectorised pass)."""
+        """:class:`~.samplers.base.Frames` of consecutive sample states (peculiar velocities in
+        one vectorised pass, kept stacked with the gradient coordinates for the samplers)."""
         gamma = float(self.params.shear_rate)
-        C = np.stack([st.v for st in states])
-        C[:, :, 0] -= gamma * np.stack([st.x[:, 1] for st in states])
-        return [Frame(time=float(st.time), C=C[k], disp=st.disp, n_collisions=int(st.n_collisions),
-                      virial=np.asarray(st.virial), energy_loss=float(st.energy_loss), x=st.x, shear_rate=gamma,
-                      n_tc_elastic=int(st.n_tc_elastic), n_encounters=int(st.n_encounters))
-                for k, st in enumerate(states)]
+        n, N = len(states), self.params.N
+        C, x2 = np.empty((n, N, 3)), np.empty((n, N))
+        for k, st in enumerate(states):
+            peculiar_velocity_into(st.v, st.x, gamma, C[k], x2[k])
+        return Frames([Frame(time=float(st.time), C=C[k], disp=st.disp, n_collisions=int(st.n_collisions),
+                             virial=np.asarray(st.virial), energy_loss=float(st.energy_loss), x=st.x,
+                             shear_rate=gamma, n_tc_elastic=int(st.n_tc_elastic), n_encounters=int(st.n_encounters))
+                       for k, st in enumerate(states)], C=C, x2=x2)
 
     def _attach_trajectory(self, trajectory) -> None:
         """Use ``trajectory`` for this run; after a resume, continue the checkpoint's own writer

@@ -20,3 +20,20 @@ def test_slab_sums_equal_numpy_bincount_including_the_box_edges():
         for j in range(3):
             ref = 2 * np.bincount(b, weights=C[:, i] * C[:, j], minlength=nb)
             np.testing.assert_allclose(scc[:, i, j], ref, rtol=1e-11, atol=1e-12)
+
+
+def test_batch_slab_sums_equal_the_per_sample_sums_to_the_bit():
+    from sheardiff.analysis.slabs import add_slab_sums_batch
+
+    rng = np.random.default_rng(2)
+    L, nb, n, N = 9.0, 6, 5, 400
+    x2 = rng.uniform(0, L, (n, N))
+    C = rng.normal(size=(n, N, 3))
+    one = [np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros((nb, 3, 3))]
+    for k in range(n):
+        add_slab_sums(x2[k], C[k], L, *one)
+    batch = [np.zeros(nb), np.zeros(nb), np.zeros(nb), np.zeros((nb, 3, 3))]
+    add_slab_sums_batch(x2, C, L, *batch)
+    for a, b in zip(one, batch):
+        np.testing.assert_array_equal(a, b)
+    assert one[0].sum() == n * N

@@ -85,3 +85,28 @@ def test_energy_balance_limits_no_drag_and_no_shear():
     assert energy_balance_residual(T12, P, 0.1, math.inf, 1.0, 0.0) == 1.0
     with pytest.raises(ValueError):
         energy_balance_residual(T, P, 0.1, 0.0, 1.0)
+
+
+def test_peculiar_velocity_into_subtracts_the_shear_flow_exactly():
+    from sheardiff.analysis.stress import peculiar_velocity_into
+    from sheardiff.state import State
+
+    rng = np.random.default_rng(5)
+    x, v = rng.uniform(0, 10, (50, 3)), rng.normal(size=(50, 3))
+    st = State(x=x, v=v, disp=np.zeros((50, 3)), time=0.0, step=0, n_collisions=0, virial=np.zeros((3, 3)),
+               energy_loss=0.0, max_overlap=0.0, dt=0.1)
+    C, x2 = np.empty((50, 3)), np.empty(50)
+    peculiar_velocity_into(v, x, 0.7, C, x2)
+    np.testing.assert_array_equal(C, st.peculiar_velocity(0.7))
+    np.testing.assert_array_equal(x2, x[:, 1])
+
+
+def test_kinetic_stress_of_a_batch_is_the_stress_of_each_sample():
+    rng = np.random.default_rng(6)
+    C = rng.normal(size=(4, 3, 30, 3))
+    T = kinetic_stress(C)
+    assert T.shape == (4, 3, 3, 3)
+    for a in range(4):
+        for b in range(3):
+            np.testing.assert_allclose(T[a, b], C[a, b].T @ C[a, b] / 30, rtol=1e-13)
+            np.testing.assert_array_equal(T[a, b], T[a, b].T)

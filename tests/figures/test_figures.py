@@ -262,3 +262,23 @@ def test_report_says_how_the_runs_started(study):
     mixed = pd.DataFrame({"start": ["theory", "cold", None, "theory"]})
     assert _starts(mixed) == "cold (2), theory (2)"  # a run without the label was cold
     assert _starts(pd.DataFrame({"St": [1.0]})) == "cold (1)"
+
+
+def test_the_pdf_keeps_the_layout_of_the_png(tmp_path):
+    import matplotlib.pyplot as plt
+
+    from sheardiff.figures import style
+
+    fig, ax = plt.subplots(figsize=(4, 3), constrained_layout=True)
+    ax.plot([1e-2, 1e2], [1e-3, 1e1])
+    ax.set(xscale="log", yscale="log", xlabel=r"$t \gamma$", ylabel=r"$\langle \Delta x_2^2 \rangle / a^2$")
+    fig.savefig(tmp_path / "ref.png", dpi=150)
+    drawn = ax.get_position().bounds
+    paths = style.save(fig, tmp_path, "f")
+    assert [p.suffix for p in paths] == [".png", ".pdf"]
+    assert paths[1].read_bytes()[:5] == b"%PDF-" and paths[0].stat().st_size > 1000
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    # the PDF was drawn without a second layout pass (a placeholder engine lays nothing out)
+    assert not isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine)
+    np.testing.assert_allclose(ax.get_position().bounds, drawn, atol=1e-12)

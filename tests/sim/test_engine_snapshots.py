@@ -68,3 +68,14 @@ def test_advance_sampled_returns_the_states_of_repeated_advance_calls(params):
         np.testing.assert_array_equal(st.disp, ref.disp)
     np.testing.assert_array_equal(final.x, ref.x)
     assert final.step == samples[-1].step
+
+
+def test_gather_and_scatter_are_numpys_row_indexing_and_its_inverse():
+    rng = np.random.default_rng(4)
+    perm = rng.permutation(37).astype(np.int64)
+    for src in (rng.normal(size=(37, 3)), rng.integers(0, 9, 37), rng.normal(size=37)):
+        np.testing.assert_array_equal(engine._gather(src, perm), src[perm])
+        back = np.empty_like(src)
+        back[perm] = src
+        np.testing.assert_array_equal(engine._scatter(src, perm), back)
+        np.testing.assert_array_equal(engine._scatter(engine._gather(src, perm), perm), src)

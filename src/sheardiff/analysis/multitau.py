@@ -44,11 +44,13 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, n_groups, spp, spc,
     scc : (B, G, 3, 3) sums of C_a(t0) C_b(t). [(gamma a)^2]
     Lag ``j = 0`` pairs the sample with itself (``dP = 0``: only ``scc`` is added there).
 
-    One loop over the particles of a group per lag and group, its 24 sums in registers, on
-    contiguous rows (the component-major layout), that LLVM vectorises: the additions are
-    reordered (:data:`sheardiff._jit.REDUCTION_FLAGS`), which moves a sum by a few units in its
-    last place. The particle bounds are unsigned: numba then indexes without the negative-index
-    wrap-around, which would keep the loop scalar.
+    Per lag and group, three loops over the group's particles, one per correlation (9, 6 and 9
+    sums held in registers), on contiguous rows (the component-major layout), that LLVM
+    vectorises: the additions are reordered (:data:`sheardiff._jit.REDUCTION_FLAGS`), which moves
+    a sum by a few units in its last place. One loop with all 24 sums spills them out of the 16
+    vector registers (2.2-2.5x slower at M = 1320-7921, the same sums to the bit;
+    benchmarks/README, 0.6.5). The particle bounds are unsigned: numba then indexes without the
+    negative-index wrap-around, which would keep the loop scalar.
     """
     has_p = ring_p.shape[2] > 0
     has_c = ring_c.shape[2] > 0
@@ -59,12 +61,9 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, n_groups, spp, spc,
         for g in range(n_groups):
             p0 = np.uint64((g * M) // n_groups)
             p1 = np.uint64(((g + 1) * M) // n_groups)
-            a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
-            m0 = m1 = m2 = m3 = m4 = m5 = 0.0
-            x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = x8 = 0.0
-            for p in range(p0, p1):
-                o0 = o1 = o2 = 0.0
-                if has_c:
+            if has_c:
+                a0 = a1 = a2 = a3 = a4 = a5 = a6 = a7 = a8 = 0.0
+                for p in range(p0, p1):
                     c0 = ring_c[head, 0, p]
                     c1 = ring_c[head, 1, p]
                     c2 = ring_c[head, 2, p]
@@ -80,26 +79,6 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, n_groups, spp, spc,
                     a6 += o2 * c0
                     a7 += o2 * c1
                     a8 += o2 * c2
-                if has_p:
-                    d0 = ring_p[head, 0, p] - ring_p[slot, 0, p]
-                    d1 = ring_p[head, 1, p] - ring_p[slot, 1, p]
-                    d2 = ring_p[head, 2, p] - ring_p[slot, 2, p]
-                    m0 += d0 * d0
-                    m1 += d0 * d1
-                    m2 += d0 * d2
-                    m3 += d1 * d1
-                    m4 += d1 * d2
-                    m5 += d2 * d2
-                    x0 += d0 * o0
-                    x1 += d0 * o1
-                    x2 += d0 * o2
-                    x3 += d1 * o0
-                    x4 += d1 * o1
-                    x5 += d1 * o2
-                    x6 += d2 * o0
-                    x7 += d2 * o1
-                    x8 += d2 * o2
-            if has_c:
                 scc[j, g, 0, 0] += a0
                 scc[j, g, 0, 1] += a1
                 scc[j, g, 0, 2] += a2
@@ -109,23 +88,53 @@ def _accumulate_level(ring_p, ring_c, head, j_first, n_lags, n_groups, spp, spc,
                 scc[j, g, 2, 0] += a6
                 scc[j, g, 2, 1] += a7
                 scc[j, g, 2, 2] += a8
-            if has_p and j > 0:
-                spp[j, g, 0, 0] += m0
-                spp[j, g, 0, 1] += m1
-                spp[j, g, 0, 2] += m2
-                spp[j, g, 1, 1] += m3
-                spp[j, g, 1, 2] += m4
-                spp[j, g, 2, 2] += m5
-                if has_c:
-                    spc[j, g, 0, 0] += x0
-                    spc[j, g, 0, 1] += x1
-                    spc[j, g, 0, 2] += x2
-                    spc[j, g, 1, 0] += x3
-                    spc[j, g, 1, 1] += x4
-                    spc[j, g, 1, 2] += x5
-                    spc[j, g, 2, 0] += x6
-                    spc[j, g, 2, 1] += x7
-                    spc[j, g, 2, 2] += x8
+            if not has_p or j == 0:
+                continue
+            m0 = m1 = m2 = m3 = m4 = m5 = 0.0
+            for p in range(p0, p1):
+                d0 = ring_p[head, 0, p] - ring_p[slot, 0, p]
+                d1 = ring_p[head, 1, p] - ring_p[slot, 1, p]
+                d2 = ring_p[head, 2, p] - ring_p[slot, 2, p]
+                m0 += d0 * d0
+                m1 += d0 * d1
+                m2 += d0 * d2
+                m3 += d1 * d1
+                m4 += d1 * d2
+                m5 += d2 * d2
+            spp[j, g, 0, 0] += m0
+            spp[j, g, 0, 1] += m1
+            spp[j, g, 0, 2] += m2
+            spp[j, g, 1, 1] += m3
+            spp[j, g, 1, 2] += m4
+            spp[j, g, 2, 2] += m5
+            if not has_c:
+                continue
+            x0 = x1 = x2 = x3 = x4 = x5 = x6 = x7 = x8 = 0.0
+            for p in range(p0, p1):
+                d0 = ring_p[head, 0, p] - ring_p[slot, 0, p]
+                d1 = ring_p[head, 1, p] - ring_p[slot, 1, p]
+                d2 = ring_p[head, 2, p] - ring_p[slot, 2, p]
+                o0 = ring_c[slot, 0, p]
+                o1 = ring_c[slot, 1, p]
+                o2 = ring_c[slot, 2, p]
+                x0 += d0 * o0
+                x1 += d0 * o1
+                x2 += d0 * o2
+                x3 += d1 * o0
+                x4 += d1 * o1
+                x5 += d1 * o2
+                x6 += d2 * o0
+                x7 += d2 * o1
+                x8 += d2 * o2
+            spc[j, g, 0, 0] += x0
+            spc[j, g, 0, 1] += x1
+            spc[j, g, 0, 2] += x2
+            spc[j, g, 1, 0] += x3
+            spc[j, g, 1, 1] += x4
+            spc[j, g, 1, 2] += x5
+            spc[j, g, 2, 0] += x6
+            spc[j, g, 2, 1] += x7
+            spc[j, g, 2, 2] += x8
 
 
 class MultiTau:

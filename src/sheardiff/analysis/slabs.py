@@ -9,7 +9,7 @@ from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
 
-__all__ = ["add_slab_sums"]
+__all__ = ["add_slab_sums", "add_slab_sums_batch"]
 
 
 @njit(**JIT_FLAGS)
@@ -34,6 +34,35 @@ def add_slab_sums(x2, C, L, count, sum_x2, sum_C1, sum_CC):
         for i in range(3):
             for j in range(i, 3):
                 sum_CC[b, i, j] += C[p, i] * C[p, j]
+    for b in range(nb):
+        for i in range(3):
+            for j in range(i):
+                sum_CC[b, i, j] = sum_CC[b, j, i]
+
+
+@njit(**JIT_FLAGS)
+def add_slab_sums_batch(x2, C, L, count, sum_x2, sum_C1, sum_CC):
+    """Add ``n`` consecutive samples, in order: the same sums, to the bit, as :func:`add_slab_sums`
+    on each sample (one compiled call for a batch of frames).
+
+    x2 : (n, N) gradient coordinates. [a]; C : (n, N, 3) peculiar velocities. [gamma a]
+    L, count, sum_x2, sum_C1, sum_CC : as :func:`add_slab_sums`.
+    """
+    nb = count.shape[0]
+    scale = nb / L
+    for k in range(x2.shape[0]):
+        for p in range(x2.shape[1]):
+            b = int(x2[k, p] * scale)
+            if b < 0:
+                b = 0
+            elif b > nb - 1:
+                b = nb - 1
+            count[b] += 1.0
+            sum_x2[b] += x2[k, p]
+            sum_C1[b] += C[k, p, 0]
+            for i in range(3):
+                for j in range(i, 3):
+                    sum_CC[b, i, j] += C[k, p, i] * C[k, p, j]
     for b in range(nb):
         for i in range(3):
             for j in range(i):

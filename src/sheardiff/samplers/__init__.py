@@ -5,14 +5,14 @@
 from __future__ import annotations
 
 from .agitation import Agitation
-from .base import COORDS, Coord, Frame, Output, Sampler
+from .base import COORDS, Coord, Frame, Frames, Output, Sampler, batch_of
 from .collisions import Collisions
 from .diffusion import Diffusion
 from .kinetic_stress import KineticStress
 from .profiles import Profiles
 from .velocity_pdf import VelocityPDF
 
-__all__ = ["Output", "Coord", "Frame", "Sampler", "COORDS", "KineticStress", "Collisions", "Diffusion",
+__all__ = ["Output", "Coord", "Frame", "Frames", "batch_of", "Sampler", "COORDS", "KineticStress", "Collisions", "Diffusion",
            "VelocityPDF", "Profiles", "Agitation", "default_samplers"]
 
 

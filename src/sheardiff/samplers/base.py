@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Output", "Coord", "Frame", "Sampler", "COORDS"]
+__all__ = ["Output", "Coord", "Frame", "Frames", "batch_of", "Sampler", "COORDS"]
 
 
 @dataclass(frozen=True)
@@ -85,6 +85,36 @@ class Frame:
     n_encounters: int = 0
 
 
+class Frames(list):
+    """Consecutive :class:`Frame` objects of one batch (a list), with the per-particle arrays
+    that the run computed for all of them at once, so that a vectorised sampler does not stack
+    them again (:func:`batch_of`).
+
+    C : peculiar velocities of every frame, (n, N, 3); ``frames[k].C`` is ``C[k]``. [gamma a]
+    x2 : gradient coordinates of every frame, (n, N) (``None``: frames without positions). [a]
+    """
+
+    def __init__(self, frames, C: np.ndarray, x2: np.ndarray | None = None):
+        super().__init__(frames)
+        self.C = C
+        self.x2 = x2
+
+
+def batch_of(frames, name: str) -> np.ndarray:
+    """The stacked ``"C"`` (n, N, 3) or ``"x2"`` (n, N) of consecutive ``frames``: a
+    :class:`Frames`' own array, else stacked from the frames (any sequence of :class:`Frame`)."""
+    arr = getattr(frames, name, None)
+    if arr is not None:
+        return arr
+    if name == "C":
+        return np.stack([np.asarray(f.C, dtype=np.float64) for f in frames])
+    if name == "x2":
+        if any(f.x is None for f in frames):
+            raise ValueError("these frames have no positions (Frame.x)")
+        return np.stack([np.asarray(f.x)[:, 1] for f in frames])
+    raise KeyError(name)
+
+
 class Sampler:
     """Base class: ``start(frame, ctx)``, ``sample(frame)``, ``ready(ctx)``, ``finish(frame, ctx, results)``.
 
@@ -105,7 +135,7 @@ class Sampler:
 
     def sample_batch(self, frames) -> None:
         """Consecutive samples, in order (default: :meth:`sample` on each; a sampler may do it in
-        one vectorised pass, with the same result)."""
+        one vectorised pass, with the same result, on the stacked arrays of :func:`batch_of`)."""
         for frame in frames:
             self.sample(frame)
 

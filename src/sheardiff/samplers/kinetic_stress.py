@@ -5,7 +5,7 @@ import numpy as np
 
 from ..analysis.blocking import block_average
 from ..analysis.stress import kinetic_stress
-from .base import Output, Sampler
+from .base import Output, Sampler, batch_of
 
 __all__ = ["KineticStress"]
 
@@ -32,7 +32,7 @@ class KineticStress(Sampler):
         if not frames:
             return
         self.times.extend(f.time for f in frames)
-        self.series.extend(kinetic_stress(np.stack([f.C for f in frames])))
+        self.series.extend(kinetic_stress(batch_of(frames, "C")))
 
     def finish(self, frame, ctx, results):
         series = np.asarray(self.series).reshape(-1, 3, 3)

@@ -25,9 +25,9 @@ import warnings
 import numpy as np
 
 from ..analysis.blocking import blocking_levels
-from ..analysis.slabs import add_slab_sums
+from ..analysis.slabs import add_slab_sums_batch
 from ..params import ParameterError
-from .base import Output, Sampler
+from .base import Output, Sampler, batch_of
 
 __all__ = ["Profiles"]
 
@@ -88,25 +88,25 @@ class Profiles(Sampler):
 
     def sample_batch(self, frames):
         """Consecutive samples; those that fall into the same batch are binned in one pass."""
+        if not frames:
+            return
+        try:
+            x2 = batch_of(frames, "x2")
+        except ValueError:
+            raise ValueError("Profiles needs the positions (Frame.x)") from None
+        C = batch_of(frames, "C")
         i = 0
         while i < len(frames):
             k = self.current
             n = min(len(frames) - i, max(1, int(self.batch_length - self.samples[k])))
-            self._add(frames[i:i + n], k)
+            add_slab_sums_batch(x2[i:i + n], C[i:i + n], self.L,
+                                self.count[k], self.sum_x2[k], self.sum_C1[k], self.sum_CC[k])
+            self.samples[k] += n
             i += n
             if self.samples[k] >= self.batch_length:
                 self.current += 1
                 if self.current == self.n_batches:
                     self._merge()
-
-    def _add(self, frames, k):
-        """Bin the samples ``frames`` into batch ``k``."""
-        for f in frames:
-            if f.x is None:
-                raise ValueError("Profiles needs the positions (Frame.x)")
-            add_slab_sums(np.ascontiguousarray(np.asarray(f.x)[:, 1]), np.asarray(f.C, dtype=np.float64), self.L,
-                          self.count[k], self.sum_x2[k], self.sum_C1[k], self.sum_CC[k])
-        self.samples[k] += len(frames)
 
     def _merge(self):
         """Pairs of batches into one, twice as long; the second half is free again."""

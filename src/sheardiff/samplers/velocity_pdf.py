@@ -7,7 +7,7 @@ import numpy as np
 
 from ..analysis.stress import kinetic_stress
 from ..analysis.velocity import VelocityPDF as _Histogram
-from .base import Output, Sampler
+from .base import Output, Sampler, batch_of
 
 __all__ = ["VelocityPDF"]
 
@@ -36,7 +36,7 @@ class VelocityPDF(Sampler):
 
     def sample_batch(self, frames):
         if frames:
-            self.hist.update(np.concatenate([f.C for f in frames]))
+            self.hist.update(batch_of(frames, "C").reshape(-1, 3))
 
     def finish(self, frame, ctx, results):
         return {"velocity_pdf": self.hist.pdf, "velocity_bin": self.hist.centers, "component": [1, 2, 3]}
