@@ -59,3 +59,12 @@ def test_batch_of_stacks_plain_frames_as_a_batch_holds_them():
     with pytest.raises(ValueError, match="positions"):
         batch_of([Frame(time=0.0, C=np.zeros((2, 3)), disp=np.zeros((2, 3)), n_collisions=0,
                         virial=np.zeros((3, 3)), energy_loss=0.0)], "x2")
+
+
+def test_the_profiles_refuse_frames_without_positions():
+    frames = [Frame(time=0.0, C=np.zeros((N, 3)), disp=np.zeros((N, 3)), n_collisions=0,
+                    virial=np.zeros((3, 3)), energy_loss=0.0) for _ in range(2)]
+    prof = Profiles()
+    prof.start(_frames(1)[0], _ctx())
+    with pytest.raises(ValueError, match=r"positions \(Frame.x\)"):
+        prof.sample_batch(frames)

@@ -36,9 +36,9 @@ def kinetic_stress(C) -> np.ndarray:
     C = np.asarray(C, dtype=float)
     if C.ndim < 2 or C.shape[-1] != 3:
         raise ValueError(f"C must be (..., N, 3); got {C.shape}")
-    rows = np.ascontiguousarray(C.reshape(-1, C.shape[-2], 3)) if C.shape[-2] > 0 else None
-    if rows is None:
+    if C.shape[-2] == 0:
         return np.full(C.shape[:-2] + (3, 3), np.nan)
+    rows = np.ascontiguousarray(C.reshape(-1, C.shape[-2], 3))
     out = np.empty((rows.shape[0], 3, 3))
     _second_moments(rows, out)
     return out.reshape(C.shape[:-2] + (3, 3))

@@ -110,7 +110,7 @@ def batch_of(frames, name: str) -> np.ndarray:
         return np.stack([np.asarray(f.C, dtype=np.float64) for f in frames])
     if name == "x2":
         if any(f.x is None for f in frames):
-            raise ValueError("these frames have no positions (Frame.x)")
+            raise ValueError("this sampler needs the positions (Frame.x); these frames have none")
         return np.stack([np.asarray(f.x)[:, 1] for f in frames])
     raise KeyError(name)
 

@@ -90,11 +90,7 @@ class Profiles(Sampler):
         """Consecutive samples; those that fall into the same batch are binned in one pass."""
         if not frames:
             return
-        try:
-            x2 = batch_of(frames, "x2")
-        except ValueError:
-            raise ValueError("Profiles needs the positions (Frame.x)") from None
-        C = batch_of(frames, "C")
+        x2, C = batch_of(frames, "x2"), batch_of(frames, "C")
         i = 0
         while i < len(frames):
             k = self.current
