@@ -56,12 +56,16 @@ def time_point(St, phi, L, seed, steps, repeats, inner):
                                                                    "n_subdrifts", "n_overflows", "n_tc_elastic",
                                                                    "n_encounters")})
     pieces = {"sort_order": lambda: nlist.sort_order(x, cfg.L, cfg.n_cells)}
+    # 0.6.6 added the swept criterion's reach and strain window to pair_rows and rebuild
+    swept = getattr(cfg, "reach", None) is not None
+    window = (cfg.reach, 0.0, cfg.list_strain) if swept else ()
     if hasattr(cells, "pair_rows"):
         nbr, nn = nl.nbr.copy(), nl.nn.copy()
-        pieces["cells.pair_rows"] = lambda: cells.pair_rows(x, cfg.L, delta, cfg.radius, nbr, nn)
+        pieces["cells.pair_rows"] = lambda: cells.pair_rows(x, cfg.L, delta, cfg.radius, nbr, nn, *window)
     else:
         pieces["cells.build_pair_list"] = lambda: cells.build_pair_list(x, cfg.L, delta, cfg.radius)
-    pieces["nlist.rebuild"] = lambda: nlist.rebuild(nl, x, disp, s.time, delta, cfg.L, cfg.radius, cfg.n_cells)
+    pieces["nlist.rebuild"] = lambda: nlist.rebuild(nl, x, disp, s.time, delta, cfg.L, cfg.radius, cfg.n_cells,
+                                                    *window[::2])
     pieces["engine._global_rebuild"] = lambda: engine._global_rebuild(part, nl, cfg, acc, s.time)
     print(f"St {St:g}, phi {phi:g}: N {N}, R {cfg.radius:.3f} a, {cfg.n_cells} cells per side, "
           f"{nl.nn.mean():.2f} neighbours per particle")

@@ -25,15 +25,26 @@ def _relist_all():
     """A compiled loop re-listing every particle in turn, as the drift does (:func:`relist_into`)."""
     from numba import njit
 
+    import inspect
+
     from sheardiff.sim.nlist import relist_into
 
-    @njit
-    def relist_all(nl, x, disp, s, L, R, nc, cand):
-        tot = 0
-        for i in range(x.shape[0]):
-            tot += relist_into(nl.yhat, nl.pref, nl.q, nl.nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv,
-                               nl.n_relist, nl.delta_b[0], x, disp, i, s, L, R, nc, cand)
-        return tot
+    if len(inspect.signature(relist_into.py_func).parameters) > 19:  # 0.6.6: the swept criterion
+        @njit
+        def relist_all(nl, x, disp, s, L, R, nc, cand, reach, s_hi):
+            tot = 0
+            for i in range(x.shape[0]):
+                tot += relist_into(nl.yhat, nl.pref, nl.q, nl.nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv,
+                                   nl.n_relist, nl.delta_b[0], x, disp, i, s, L, R, nc, cand, reach, s_hi)
+            return tot
+    else:
+        @njit
+        def relist_all(nl, x, disp, s, L, R, nc, cand):
+            tot = 0
+            for i in range(x.shape[0]):
+                tot += relist_into(nl.yhat, nl.pref, nl.q, nl.nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv,
+                                   nl.n_relist, nl.delta_b[0], x, disp, i, s, L, R, nc, cand)
+            return tot
 
     return relist_all
 
@@ -66,11 +77,12 @@ def time_point(St, phi, L, seed, steps, n_adv, repeats):
 
     nl = nlist.grow(nl0, 2 * nl0.nbr.shape[1])  # a copy with room: no overflow while re-listing
     relist_all = _relist_all()
-    relist_all(nl, x, disp, strain, cfg.L, cfg.radius, cfg.n_cells, cand)
+    window = (cfg.reach, cfg.list_strain) if hasattr(cfg, "reach") else ()
+    relist_all(nl, x, disp, strain, cfg.L, cfg.radius, cfg.n_cells, cand, *window)
     rl = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        relist_all(nl, x, disp, strain, cfg.L, cfg.radius, cfg.n_cells, cand)
+        relist_all(nl, x, disp, strain, cfg.L, cfg.radius, cfg.n_cells, cand, *window)
         rl.append((time.perf_counter() - t0) / N * 1e9)
     rl = np.array(rl)
     print(f"St {St:g} phi {phi:g}: N {N}  collisions {nc}  shell {ns}  shell/coll {ns / nc:.2f}  "

@@ -9,19 +9,28 @@ import pytest
 from sheardiff.params import SimParams
 from sheardiff.sim import engine, nlist
 from sheardiff.sim.box import min_image_array
-from sheardiff.sim.cells import sigma_min
+from sheardiff.sim.cells import sigma_min, swept_dist2
 from sheardiff.sim.seed import random_sequential_addition
 
 
-def _brute_rows(yhat, delta_b, L, R):
-    """Neighbour sets of every particle within R in the frozen frame (O(N^2) numpy)."""
+def _swept2(r, s_lo, s_hi):
+    """Least ``|S(s) r|^2`` over ``s`` in ``[s_lo, s_hi]`` for rows ``r`` (numpy, vertex form)."""
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        s = np.clip(np.where(r[:, 1] != 0.0, -r[:, 0] / r[:, 1], s_lo), s_lo, s_hi)
+    return (r[:, 0] + s * r[:, 1]) ** 2 + r[:, 1] ** 2 + r[:, 2] ** 2
+
+
+def _brute_rows(yhat, delta_b, L, reach, s_lo=0.0, s_hi=0.0):
+    """Neighbour sets of every particle in the frozen frame (O(N^2) numpy): the ``j`` whose
+    separation comes within ``reach`` under the shear at some strain of ``[s_lo, s_hi]`` (a window
+    per particle when ``s_lo`` is an array: the row of ``i`` is then decided at ``s_lo[i]``)."""
     N = len(yhat)
     rows = []
     for i in range(N):
         r, _ = min_image_array(yhat[i] - yhat, delta_b, L)
-        d = np.sqrt((r**2).sum(1))
-        d[i] = np.inf
-        rows.append(set(np.nonzero(d < R)[0].tolist()))
+        d2 = _swept2(r, float(np.broadcast_to(s_lo, (N,))[i]), s_hi)
+        d2[i] = np.inf
+        rows.append(set(np.nonzero(d2 < reach * reach)[0].tolist()))
     return rows
 
 
@@ -50,6 +59,31 @@ def test_shell_criterion_never_misses_a_contact(seed):
     assert geom.radius >= (2.0 + 2.0 * geom.delta_shell) / sigma_min(geom.s_max)
 
 
+@pytest.mark.parametrize("phi", [0.1, 0.3])
+def test_swept_criterion_never_misses_a_contact_and_lists_fewer_pairs(phi):
+    """Pairs not listed by the swept criterion (separation never within 2a + 2 delta under the
+    shear at strains 0 .. s_max), moved by the shear over a dense grid of strains in that window
+    with adversarial excursions, never touch; the swept list is inside the sphere ``|d| < R`` and
+    smaller than it by the volume ratio ``(pi + s_max) sigma_min^3 / pi``."""
+    rng = np.random.default_rng(int(10 * phi))
+    L = 14.0
+    geom = nlist.shell_geometry(L, phi, 1.0, step_strain=0.125)
+    y = rng.random((900, 3)) * L
+    delta_b = rng.random() * L
+    iu, ju = np.triu_indices(len(y), 1)
+    rho, _ = min_image_array(y[iu] - y[ju], delta_b, L)
+    listed = np.array([swept_dist2(*r, 0.0, geom.list_strain) for r in rho]) < geom.reach**2
+    in_sphere = np.sqrt((rho**2).sum(1)) < geom.radius
+    assert np.all(in_sphere[listed])
+    far = ~listed & in_sphere
+    for s in np.linspace(0.0, geom.s_max, 257):
+        Sr = rho[far].copy()
+        Sr[:, 0] += s * rho[far, 1]
+        assert np.linalg.norm(Sr, axis=1).min() - 2.0 * geom.delta_shell > 2.0
+    ratio = (math.pi + geom.list_strain) * sigma_min(geom.list_strain) ** 3 / math.pi
+    assert listed.sum() / in_sphere.sum() == pytest.approx(ratio, rel=0.08)
+
+
 def test_shell_time_is_the_first_crossing_of_the_shell():
     rng = np.random.default_rng(3)
     gamma, delta = 1.0, 0.4
@@ -76,7 +110,8 @@ def _fresh_list(seed, L=14.0, N=200, capacity=None):
     x = random_sequential_addition(N, L, rng)
     nl = nlist.empty_list(N, geom.n_cells, capacity)
     delta_b = rng.random() * L
-    nl, n_over = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, geom.radius, geom.n_cells)
+    nl, n_over = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, geom.radius, geom.n_cells, geom.reach,
+                               geom.list_strain)
     return rng, geom, x, nl, delta_b, n_over
 
 
@@ -84,7 +119,7 @@ def _fresh_list(seed, L=14.0, N=200, capacity=None):
 def test_global_rebuild_lists_the_brute_force_neighbours(seed):
     rng, geom, x, nl, delta_b, n_over = _fresh_list(seed, capacity=2)
     assert n_over == 1  # capacity 2 cannot hold the rows: detected and grown
-    assert _rows(nl) == _brute_rows(nl.yhat, delta_b, 14.0, geom.radius)
+    assert _rows(nl) == _brute_rows(nl.yhat, delta_b, 14.0, geom.reach, 0.0, geom.list_strain)
     np.testing.assert_allclose(nl.yhat, x)  # strain 0: the reference points are the positions
 
 
@@ -98,16 +133,17 @@ def test_global_rebuild_of_particles_in_cell_order_lists_the_brute_force_neighbo
     x = np.ascontiguousarray(x[nlist.sort_order(x, L, geom.n_cells)])
     for delta_b in (0.0, rng.random() * L, L - 1e-13):
         nl = nlist.empty_list(len(x), geom.n_cells, 2)
-        nl, n_over = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, delta_b, L, geom.radius, geom.n_cells)
+        nl, n_over = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, delta_b, L, geom.radius, geom.n_cells,
+                                   geom.reach, geom.list_strain)
         assert n_over == 1
-        assert _rows(nl) == _brute_rows(nl.yhat, delta_b, L, geom.radius)
+        assert _rows(nl) == _brute_rows(nl.yhat, delta_b, L, geom.reach, 0.0, geom.list_strain)
 
 
 #: Regression pins (labelled as such): the first 16 hex digits of the SHA-256 of the rows
 #: ``nbr[i, :nn[i]]`` (in order) of :func:`nlist.rebuild` as version 0.4.0 filled them (pair list
 #: in scan order, then the rows), for uniform random points (seeded) in boxes ``(L, R)`` of 3 or 4
 #: cells per side, in their own order and in cell order (``True``), at the Lees-Edwards offsets
-#: ``0, 0.37 L, 0.5 L + 0.2``. The order of a row is the order in which the drift meets the
+#: ``0, 0.37 L, 0.5 L + 0.2``, with the sphere criterion (``reach = R``, no strain window). The order of a row is the order in which the drift meets the
 #: candidate pairs: the same rows keep the engine's trajectories equal to the bit.
 _ROW_PINS = {
     (7.8, 2.6, False): ('b29e1f82ef55a487', '9fac0ac314823803', '49ca58ab38a9ddb9'),
@@ -140,16 +176,18 @@ def test_global_rebuild_rows_keep_their_content_and_order(key):
     got = []
     for delta_b in (0.0, 0.37 * L, 0.5 * L + 0.2):
         nl = nlist.empty_list(N, nc)
-        nl, _ = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, R, nc)
+        nl, _ = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, R, nc, R, 0.0)
         got.append(_row_digest(nl))
     assert tuple(got) == _ROW_PINS[key]
 
 
 @pytest.mark.parametrize("seed", range(3))
 def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(seed):
-    """Shell events at random strains (particles moved anywhere, images included): the rows stay
-    symmetric and equal to the brute-force neighbours of the reference points; a row that would
-    overflow its capacity is detected and the list enlarged, never truncated."""
+    """Shell events at increasing strains (particles moved anywhere, images included): the rows
+    stay symmetric and equal to the brute-force neighbours of the reference points (each pair
+    decided at the strain of the later listing of its two particles, the window from there to the
+    horizon); a row that would overflow its capacity is detected and the list enlarged, never
+    truncated."""
     L = 14.0
     rng, geom, x, nl, delta_b, _ = _fresh_list(seed, L=L)
     full = int(nl.nn.max())
@@ -158,16 +196,18 @@ def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(se
     disp = rng.normal(size=(N, 3))
     cand = np.empty(N, dtype=np.int64)
     n_over_total = 0
-    for k in range(300):
+    listed_at = np.zeros(N)  # strain of each particle's latest listing (the rebuild: 0)
+    for k, s in enumerate(np.sort(rng.random(300)) * geom.s_max):
         i = int(rng.integers(N))
-        s = rng.random() * geom.s_max
+        listed_at[i] = s
         if k % 3 == 0:  # onto another particle's reference point: a crowded row
             j = int(rng.integers(N))
             x[i] = nl.yhat[j] + rng.normal(size=3) * 0.3
             x[i, 0] += s * x[i, 1]
         else:
             x[i] = rng.random(3) * 3 * L - L  # any image
-        nl, n_over = nlist.relist(nl, x, disp, i, s, L, geom.radius, geom.n_cells, cand)
+        nl, n_over = nlist.relist(nl, x, disp, i, s, L, geom.radius, geom.n_cells, cand, geom.reach,
+                                  geom.list_strain)
         n_over_total += n_over
         np.testing.assert_array_equal(nl.pref[i], disp[i])
         y = x[i].copy()
@@ -176,7 +216,11 @@ def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(se
         assert np.abs(r).max() < 1e-12  # Yhat_i is an image of S(s)^-1 x_i
     assert n_over_total > 0 and nl.nbr.shape[1] > full
     rows = _rows(nl)
-    assert rows == _brute_rows(nl.yhat, delta_b, L, geom.radius)
+    # pair (i, j) was decided when the later-listed of the two was listed
+    decided = [{j for j in row if listed_at[j] <= listed_at[i]}
+               for i, row in enumerate(_brute_rows(nl.yhat, delta_b, L, geom.reach, listed_at, geom.list_strain))]
+    brute = [decided[i] | {j for j in range(N) if i in decided[j]} for i in range(N)]
+    assert rows == brute
     assert all(i in rows[j] for i in range(N) for j in rows[i])
     # the cell lists still hold every particle once, in its cell
     seen = []
@@ -250,8 +294,9 @@ def test_collisions_do_not_depend_on_the_shell_width():
     np.testing.assert_allclose(a["t"][:k], b["t"][:k], rtol=0, atol=1e-9)
 
 
-def _stencil_scan(nl, i, L, R, nc):
-    """The 27-cell scan without skipping cells (Python): the candidates of ``i`` in visiting order."""
+def _stencil_scan(nl, i, L, R, nc, reach, s_lo, s_hi):
+    """The 27-cell scan without skipping cells (Python): the candidates of ``i`` in visiting order
+    (swept distance below ``reach`` over the strains ``s_lo .. s_hi``)."""
     w = L / nc
     delta_b = float(nl.delta_b[0])
     y1, y2, y3 = nl.yhat[i]
@@ -275,19 +320,22 @@ def _stencil_scan(nl, i, L, R, nc):
                 while j >= 0:
                     if j != i:
                         r, _ = min_image_array((nl.yhat[i] - nl.yhat[j])[None], delta_b, L)
-                        if (r**2).sum() < R * R:
+                        if _swept2(r, s_lo, s_hi)[0] < reach * reach:
                             out.append(int(j))
                     j = nl.nxt[j]
     return out
 
 
+@pytest.mark.parametrize("swept", [False, True])
 @pytest.mark.parametrize("L, phi, seed", [(12.0, 0.2, 0), (10.0, 0.3, 1), (16.0, 0.05, 2), (13.0, 0.1, 3)])
-def test_neighbours_of_skips_only_empty_cells_and_keeps_the_scan_order(L, phi, seed):
+def test_neighbours_of_skips_only_empty_cells_and_keeps_the_scan_order(L, phi, seed, swept):
     """neighbours_of (which skips the stencil cells farther than R) lists the candidates of the
-    full 27-cell scan, in its order, with points on and near the cell faces."""
+    full 27-cell scan, in its order, with points on and near the cell faces: within R (sphere), and
+    by the swept criterion over a strain window that starts inside the horizon."""
     rng = np.random.default_rng(seed)
     geom = nlist.shell_geometry(L, phi, 1.0)
     nc, R = geom.n_cells, geom.radius
+    window = (geom.reach, 0.4 * geom.list_strain, geom.list_strain) if swept else (R, 0.0, 0.0)
     w = L / nc
     x = rng.random((400, 3)) * L
     # points on, just below and just above cell faces, and at the box faces
@@ -296,11 +344,11 @@ def test_neighbours_of_skips_only_empty_cells_and_keeps_the_scan_order(L, phi, s
     x[90:120] = np.nextafter(np.round(x[90:120] / w) * w, np.inf)
     x = np.where(x >= L, np.nextafter(L, 0.0), np.maximum(x, 0.0))
     nl = nlist.empty_list(len(x), nc, 400)
-    nl, _ = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, rng.random() * L, L, R, nc)
+    nl, _ = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, rng.random() * L, L, R, nc, R, 0.0)
     cand = np.empty(len(x), dtype=np.int64)
     for i in range(len(x)):
-        m = nlist.neighbours_of(nl.yhat, nl.head, nl.nxt, float(nl.delta_b[0]), i, L, R, nc, cand)
-        assert cand[:m].tolist() == _stencil_scan(nl, i, L, R, nc)
+        m = nlist.neighbours_of(nl.yhat, nl.head, nl.nxt, float(nl.delta_b[0]), i, L, R, nc, cand, *window)
+        assert cand[:m].tolist() == _stencil_scan(nl, i, L, R, nc, *window)
 
 
 def test_a_horizon_fitted_to_whole_steps_is_a_multiple_of_the_step_and_never_longer():
@@ -344,3 +392,28 @@ def test_a_horizon_fitted_to_whole_steps_rebuilds_every_k_steps_and_leaves_the_s
             np.testing.assert_array_equal(getattr(u, name), getattr(s, name))
     else:  # a horizon of exactly k steps (the same radius, to the margin)
         assert u.n_rebuilds > s.n_rebuilds
+
+
+@pytest.mark.parametrize("St, phi, T0, steps", [(5.0, 0.15, 8.0, 60), (10.0, 0.3, 70.0, 12)])
+def test_the_swept_list_gives_the_same_collisions_to_the_bit_as_the_sphere_list(St, phi, T0, steps, monkeypatch):
+    """Both lists are complete, so a sheared run with the swept criterion and the same run with
+    every pair within the sphere R listed (the criterion up to 0.6.5) meet the same collisions at
+    the same times and end in the same state, to the bit; the swept rows are shorter."""
+    p = SimParams(phi=phi, St=St, L=14.0, T0=T0, seed=3)
+    s0 = engine.init(p)
+    runs = {}
+    swept_config = engine.kernel_config
+    for name in ("swept", "sphere"):
+        if name == "sphere":
+            monkeypatch.setattr(engine, "kernel_config",
+                                lambda st, pr: swept_config(st, pr)._replace(reach=swept_config(st, pr).radius,
+                                                                            list_strain=0.0))
+        log = {"capacity": 200_000}
+        runs[name] = (engine.advance(s0, p, steps, event_log=log), log)
+    (a, la), (b, lb) = runs["swept"], runs["sphere"]
+    assert a.n_collisions == b.n_collisions > 5 * p.N and a.n_shell == b.n_shell > 0
+    np.testing.assert_array_equal(la["t"], lb["t"])
+    np.testing.assert_array_equal(np.sort(la["pairs"], axis=1), np.sort(lb["pairs"], axis=1))
+    for name in ("x", "v", "disp"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.nlist.nn.mean() < 0.95 * b.nlist.nn.mean()

@@ -1,8 +1,10 @@
-"""Cell list and Lees-Edwards-aware pair list within a cutoff (used for the global neighbour-list
+"""Cell list and Lees-Edwards-aware pair list within a reach (used for the global neighbour-list
 build of :mod:`.nlist`).
 
-Pair list: every pair (i < j) with sheared minimum-image distance below ``cutoff``, found from a
-cell list (cells of side ``w >= cutoff``, at least 3 per side) with a half stencil (14 cells).
+Pair list: every pair (i < j) whose sheared minimum-image separation ``r`` comes closer than
+``reach`` under the shear map ``S(s) = I + s e1 e2^T`` for some strain ``s`` of a window
+(:func:`swept_dist2`; a window of zero width is the plain distance), found from a cell list (cells
+of side ``w >= cutoff``, a bound on ``|r|``, at least 3 per side) with a half stencil (14 cells).
 For the neighbour row across the x2 boundary the x1 cells are taken around the particle's x1
 shifted by ``-delta`` (the images of that row are displaced by the Lees-Edwards offset). The
 particles are scanned in cell order (x1 slowest, the order of :func:`.nlist.sort_order`): in
@@ -28,6 +30,23 @@ from sheardiff._jit import JIT_FLAGS
 def sigma_min(s):
     """Smallest singular value of the shear map ``I + s e1 e2^T``. [-]"""
     return 0.5 * (math.sqrt(4.0 + s * s) - abs(s))
+
+
+@njit(inline="always", **JIT_FLAGS)
+def swept_dist2(r1, r2, r3, s_lo, s_hi):
+    """``min over s in [s_lo, s_hi]`` of ``|S(s) r|^2 = (r1 + s r2)^2 + r2^2 + r3^2``: the closest a
+    frozen-frame separation ``r`` comes under the affine shear while the strain sweeps the
+    window (the swept criterion of :mod:`.nlist`). [a^2]
+
+    ``r1 + s r2`` is linear in ``s``: its square is smallest at an end of the window unless it
+    changes sign inside (then 0). With ``s_lo = s_hi = 0`` this is ``r1^2 + r2^2 + r3^2`` to the bit.
+    """
+    u = r1 + s_lo * r2
+    w = r1 + s_hi * r2
+    m = u * u if u * u < w * w else w * w
+    if u * w <= 0.0:
+        m = 0.0
+    return m + r2 * r2 + r3 * r3
 
 
 @njit(**JIT_FLAGS)
@@ -86,10 +105,12 @@ def _gather_by_cell(x, L, nc, start, xs, sid):
 
 
 @njit(**JIT_FLAGS)
-def _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf):
-    """Enter every pair closer than ``cutoff`` in both rows of ``nbr``/``nn`` (``nn`` zero on
-    entry), in the order the scan finds them; a row longer than the capacity is counted in
-    ``nn`` but not written.
+def _scan_rows(xs, sid, start, nc, L, delta, reach, s_lo, s_hi, nbr, nn, buf):
+    """Enter every pair whose swept distance (:func:`swept_dist2`, strains ``s_lo .. s_hi``) is
+    below ``reach`` in both rows of ``nbr``/``nn`` (``nn`` zero on entry), in the order the scan
+    finds them; a row longer than the capacity is counted in ``nn`` but not written. The cells
+    (``nc`` per side, side ``L/nc``) must hold every such pair within the half stencil: side at
+    least ``reach / sigma_min(max(|s_lo|, |s_hi|))`` (:func:`pair_rows`).
 
     ``xs`` are the positions in cell order (cells of :func:`_cell_starts`), ``sid`` their
     particle indices (the rows). The cells ``cz-1, cz, cz+1`` of a column are one run of ``xs``
@@ -101,7 +122,7 @@ def _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf):
     go to ``buf``, the count advances by the test), then its pairs are entered.
     """
     cap = nbr.shape[1]
-    cut2 = cutoff * cutoff
+    reach2 = reach * reach
     w = L / nc
     # half stencil: the 9 cells of the row above (x1 shifted by -delta across the top boundary),
     # the 4 "forward" cells of the own row and the own cell (later particles only); with at least
@@ -191,7 +212,7 @@ def _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf):
                                 r2 = y1 - xs[bb, 1]
                                 r3 = xi2 - (xs[bb, 2] + zs)
                                 buf[m] = bb
-                                m += r1 * r1 + r2 * r2 + r3 * r3 < cut2
+                                m += swept_dist2(r1, r2, r3, s_lo, s_hi) < reach2
                     i = sid[s]
                     for k in range(m):
                         j = sid[buf[k]]
@@ -206,11 +227,13 @@ def _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf):
 
 
 @njit(**JIT_FLAGS)
-def pair_rows(x, L, delta, cutoff, nbr, nn):
+def pair_rows(x, L, delta, cutoff, nbr, nn, reach, s_lo, s_hi):
     """Rows of the pair list: ``nbr[i, :nn[i]]`` are the ``j`` whose sheared minimum-image
-    distance to ``i`` is ``< cutoff``, each pair entered in both rows in the order of the scan
-    (:func:`_scan_rows`). Returns the longest row; when it exceeds the capacity ``nbr.shape[1]``
-    the rows are cut there (``nn`` still counts them all): enlarge ``nbr`` and call again. [-]
+    separation ``r`` to ``i`` comes closer than ``reach`` under the shear map ``S(s)`` for some
+    strain in ``[s_lo, s_hi]`` (:func:`swept_dist2`; ``s_lo = s_hi = 0``: the distance), each pair
+    entered in both rows in the order of the scan (:func:`_scan_rows`). Returns the longest row;
+    when it exceeds the capacity ``nbr.shape[1]`` the rows are cut there (``nn`` still counts
+    them all): enlarge ``nbr`` and call again. [-]
 
     When ``x`` is in cell order (:func:`.nlist.sort_order` with the same cells, as after the
     engine's spatial sort) the scan reads it in place; otherwise a sorted copy is made first.
@@ -218,7 +241,10 @@ def pair_rows(x, L, delta, cutoff, nbr, nn):
     x : wrapped positions (N, 3). [a]
     L : box side. [a]
     delta : Lees-Edwards offset at the build time. [a]
-    cutoff : pair distance, at most L/3. [a]
+    cutoff : smallest side of the cells, at most L/3 and at least ``reach / sigma_min(max(|s_lo|,
+        |s_hi|))`` (every listed ``r`` is shorter: ``|S(s) r| >= sigma_min(s) |r|``). [a]
+    reach : largest swept distance of a listed pair. [a]
+    s_lo, s_hi : the strain window, ``s_lo <= s_hi``. [-]
     nbr : rows, (N, capacity) int32 (written); nn : row lengths, (N,) (written). [-]
     """
     N = x.shape[0]
@@ -233,19 +259,25 @@ def pair_rows(x, L, delta, cutoff, nbr, nn):
         _gather_by_cell(x, L, nc, start, xs, sid)
     nn[:] = 0
     buf = np.empty(N, dtype=np.int64)
-    _scan_rows(xs, sid, start, nc, L, delta, cutoff, nbr, nn, buf)
+    _scan_rows(xs, sid, start, nc, L, delta, reach, s_lo, s_hi, nbr, nn, buf)
     need = 0
     for i in range(N):
         need = max(need, nn[i])
     return need
 
 
-def brute_force_pairs(x, L, delta, cutoff):
-    """Reference O(N^2) pair list (numpy): set of (i, j), i < j, within ``cutoff``."""
+def brute_force_pairs(x, L, delta, cutoff, s_lo=0.0, s_hi=0.0):
+    """Reference O(N^2) pair list (numpy): set of (i, j), i < j, whose separation ``r`` comes
+    within ``cutoff`` under ``S(s)``, ``s`` in ``[s_lo, s_hi]``: ``|S(s) r|^2`` at the vertex
+    ``s = -r1/r2`` of the parabola, clipped to the window (an independent form of
+    :func:`swept_dist2`)."""
     from sheardiff.sim.box import min_image_array
 
     N = x.shape[0]
     iu, ju = np.triu_indices(N, 1)
     r, _ = min_image_array(x[iu] - x[ju], delta, L)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        s_star = np.clip(np.where(r[:, 1] != 0.0, -r[:, 0] / r[:, 1], s_lo), s_lo, s_hi)
+    r[:, 0] += s_star * r[:, 1]
     close = np.einsum("ij,ij->i", r, r) < cutoff * cutoff
     return set(zip(iu[close].tolist(), ju[close].tolist()))

@@ -334,6 +334,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     delta_shell = cfg.delta_shell
     radius = cfg.radius
     n_cells = cfg.n_cells
+    reach = cfg.reach
+    list_strain = cfg.list_strain
     delta0 = le_offset_at(gamma * t_abs0, L)
     s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0
@@ -432,7 +434,7 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                         flag |= FLAG_RUNAWAY
                         break
                     m = relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta_b, x, disp,
-                                    a, s0 + gamma * t, L, radius, n_cells, cand)
+                                    a, s0 + gamma * t, L, radius, n_cells, cand, reach, list_strain)
                     if m < 0:  # the rows are full: grow the list outside this loop, then go on
                         grown = a
                         grown_m = -m - 1

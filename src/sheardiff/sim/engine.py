@@ -122,7 +122,8 @@ def _global_rebuild(p, nl, cfg, acc, t):
         _permute(p.x, p.v, p.disp, p.perm, p.collisions, p.last_collision, p.last_partner,
                  sort_order(p.x, cfg.L, cfg.n_cells))
     p.count[:] = 0
-    nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells)
+    nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells,
+                          cfg.reach, cfg.list_strain)
     acc.n_overflows[0] += n_over
     acc.n_rebuilds[0] += 1
     return nl
@@ -254,7 +255,8 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
                         tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
                         decay_half=1.0 if exact else kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
                         radius=geom.radius, delta_shell=geom.delta_shell, s_max=geom.s_max,
-                        n_cells=geom.n_cells, max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
+                        n_cells=geom.n_cells, reach=geom.reach, list_strain=geom.list_strain,
+                        max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
                         sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0,
                         tc_time=float(params.tc_time), exact_drag=exact)
 
@@ -286,7 +288,7 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     s = state.copy() if copy else state
     N = s.x.shape[0]
     cfg = kernel_config(s, params)
-    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells)
+    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells, cfg.reach, cfg.list_strain)
     if s.perm is None:
         s.perm = np.arange(N, dtype=np.int64)
     if s.nlist is None or s.list_geometry != geom:

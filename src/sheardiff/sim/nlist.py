@@ -20,11 +20,24 @@ the constant rate ``w_i = C_i + gamma (P2_i - pref2_i) e1 = v_i - gamma X2_i(t1)
 
     r_ij(t) = S(s) (Yhat_i - Yhat_j) + e_i(t) - e_j(t)     (matching images).
 
-Criterion. ``|S r| >= sigma_min(s) |r|`` (:func:`.cells.sigma_min`, decreasing in ``|s|``), so
-contact ``|r_ij| = 2a`` needs ``|Yhat_i - Yhat_j| <= (2a + |e_i| + |e_j|) / sigma_min(s)``. With a
-strain horizon ``s_max`` and a shell radius ``delta_shell``, ``j`` is listed as a neighbour of
-``i`` iff ``|Yhat_i - Yhat_j| < R = (2a + 2 delta_shell) / sigma_min(s_max)`` (minimum image); a
-pair not listed cannot touch while ``|e_i|, |e_j| <= delta_shell`` and ``0 <= s <= s_max``.
+Criterion. Contact ``|r_ij| = 2a`` at strain ``s`` needs ``|S(s) d| <= 2a + |e_i| + |e_j|`` with
+``d = Yhat_i - Yhat_j`` (minimum image). With a strain horizon ``s_max`` and a shell radius
+``delta_shell``, a pair listed (or re-listed) at strain ``s1`` needs to be listed only if it can
+touch before the horizon: ``j`` is listed as a neighbour of ``i`` iff
+
+    min over s in [s1, s_max] of |S(s) d| < rho = 2a + 2 delta_shell        (the swept criterion,
+                                                                             :func:`.cells.swept_dist2`)
+
+(``s1 = 0`` at a global rebuild; ``s1`` the strain of a shell event at a re-listing, whose pairs
+are decided afresh), so a pair not listed cannot touch while ``|e_i|, |e_j| <= delta_shell`` and
+``s1 <= s <= s_max``. The set of such ``d`` is the ball of radius ``rho`` swept by the shear, of
+volume ``(4/3) rho^3 (pi + s_max - s1)``; it lies inside the sphere ``|d| < R = rho /
+sigma_min(s_max)`` (``|S r| >= sigma_min(s) |r|``, :func:`.cells.sigma_min`, decreasing in
+``|s|``), of volume ``(4 pi / 3) rho^3 / sigma_min(s_max)^3``, which bounds the cells. The sphere
+was the criterion up to 0.6.5: in steady shear it listed 18 % more pairs than the swept criterion
+at St 5, phi 0.15 (``s_max`` 0.125; 9.66 against 8.17 per particle) and 9 % more at St 10, phi 0.30
+(``s_max`` 0.08); both lists are complete, so the collisions are the same to the bit
+(``tests/sim/test_nlist.py``).
 
 Shell events. The engine keeps ``|e_i| <= delta_shell`` exactly: ``|e_i(t)| = delta_shell`` is a
 quadratic in ``t`` (:func:`shell_time`) whose root is an event of the in-step calendar; at that
@@ -54,7 +67,7 @@ from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import min_image
-from sheardiff.sim.cells import _bin, pair_rows, sigma_min
+from sheardiff.sim.cells import _bin, pair_rows, sigma_min, swept_dist2
 
 #: Shell radius bounds: ``delta_shell = clip(mean free path, SHELL_MIN, SHELL_MAX)``. [a]
 SHELL_MIN = 0.8
@@ -87,16 +100,21 @@ LIST_OVERFLOW = int(ListStatus.OVERFLOW)
 class ShellGeometry(NamedTuple):
     """Parameters of the list criterion (module docstring).
 
-    radius : list radius ``R`` in the frozen frame. [a]
+    radius : bound ``R`` on the frozen-frame separation of a listed pair (the cells' least side). [a]
     delta_shell : largest excursion ``|e_i|`` before a shell event. [a]
     s_max : strain horizon between global rebuilds (``inf`` without shear). [-]
     n_cells : cells per side of the frozen-frame cell list (side ``L/n >= R``). [-]
+    reach : ``2a + 2 delta_shell`` with the roundoff margins: the swept distance below which a
+        pair is listed. [a]
+    list_strain : the horizon of the criterion, ``s_max`` with its margin (0 without shear). [-]
     """
 
     radius: float
     delta_shell: float
     s_max: float
     n_cells: int
+    reach: float
+    list_strain: float
 
 
 class NeighbourList(NamedTuple):
@@ -224,13 +242,14 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
             s_max = (1.0 - sig * sig) / sig  # inverse of sigma_min
     if not delta > 0:
         raise ValueError(f"box L = {L} too small for a neighbour list (R = {R})")
-    # radius used for listing: with the roundoff margins of the module docstring
+    # reach and radius used for listing: with the roundoff margins of the module docstring
     s_lim = s_max * (1.0 + 1e-9) if gamma > 0 else 0.0
-    R_list = (2.0 + 2.0 * (delta * (1.0 + 1e-9) + 1e-12)) / float(sigma_min(s_lim))
+    reach = 2.0 + 2.0 * (delta * (1.0 + 1e-9) + 1e-12)
+    R_list = reach / float(sigma_min(s_lim))
     nc = int(math.floor(L / R_list))
     if nc < 3 or L / nc < R_list:
         raise ValueError(f"box L = {L} too small for three neighbour-list cells of side {R_list}")
-    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc))
+    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc), float(reach), float(s_lim))
 
 
 # ---------------------------------------------------------------- excursion and shell time
@@ -347,9 +366,11 @@ def _face_gaps(y, c, w, tol):
 
 
 @njit(inline="always", **JIT_FLAGS)
-def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
-    """Particles ``j != i`` with ``|Yhat_i - Yhat_j| < R`` (frozen-frame minimum image, offset
-    ``delta_b``), written to ``cand``; returns their number (``cand`` must hold N entries). [-]
+def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand, reach, s_lo, s_hi):
+    """Particles ``j != i`` whose ``d = Yhat_i - Yhat_j`` (frozen-frame minimum image, offset
+    ``delta_b``) comes within ``reach`` under the shear for a strain in ``[s_lo, s_hi]``
+    (:func:`.cells.swept_dist2`; every such ``|d| < R``), written to ``cand``; returns their number
+    (``cand`` must hold N entries). [-]
 
     27-cell stencil over the cells ``head``/``nxt``; across the x2 boundary the x1 cells are
     centred on ``Yhat_i1 -+ delta_b``. A cell of the stencil farther than ``R`` from ``Yhat_i``
@@ -368,6 +389,7 @@ def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
     y_lo, y_hi = _face_gaps(y2, cy, w, tol)
     z_lo, z_hi = _face_gaps(y3, cz, w, tol)
     R2 = R * R
+    reach2 = reach * reach
     m = 0
     for dy in range(-1, 2):
         gy = _gap2(dy, y_lo, y_hi)
@@ -407,7 +429,7 @@ def neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand):
                     # branchless: j is written in the next slot, which is kept only for a neighbour
                     r1, r2, r3, k2 = min_image(y1 - yhat[j, 0], y2 - yhat[j, 1], y3 - yhat[j, 2], delta_b, L)
                     cand[m] = j
-                    m += (r1 * r1 + r2 * r2 + r3 * r3 < R2) & (j != i)
+                    m += (swept_dist2(r1, r2, r3, s_lo, s_hi) < reach2) & (j != i)
                     j = nxt[j]
     return m
 
@@ -465,8 +487,9 @@ def grow(nl, need):
 
 @njit(inline="always", **JIT_FLAGS)
 def relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta_b, x, disp, i, s, L, R, nc,
-                cand):
-    """:func:`relist` on the record's arrays; returns the number ``m`` of new neighbours, or
+                cand, reach, s_hi):
+    """:func:`relist` on the record's arrays (the new pairs those that can touch at strains ``s ..
+    s_hi``, :func:`neighbours_of`); returns the number ``m`` of new neighbours, or
     ``-(m + 1)`` when they do not fit the capacity: then ``i`` is detached and re-referenced, its
     neighbours are in ``cand[:m]``, and the caller grows the list and :func:`attach`-es them.
 
@@ -486,7 +509,7 @@ def relist_into(yhat, pref, q, nbr, nn, cell_of, head, nxt, prv, n_relist, delta
         pref[i, d] = disp[i, d]
     q[i] = 0.0
     n_relist[0] += 1
-    m = neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand)
+    m = neighbours_of(yhat, head, nxt, delta_b, i, L, R, nc, cand, reach, s if s < s_hi else s_hi, s_hi)
     if attach(nbr, nn, i, cand, m) == LIST_OVERFLOW:
         return -(m + 1)
     return m
@@ -502,15 +525,16 @@ def capacity_needed(nn, i, cand, m):
 
 
 @njit(**JIT_FLAGS)
-def relist(nl, x, disp, i, s, L, R, nc, cand):
+def relist(nl, x, disp, i, s, L, R, nc, cand, reach, s_hi):
     """Shell event of particle ``i`` at strain ``s`` since ``t_b`` (``x_i``, ``P_i`` at that instant).
 
     New reference point ``Yhat_i = S(s)^-1 x_i`` and ``e_i = 0``; ``i`` leaves its old neighbours'
-    rows and enters those of its new neighbours (:func:`relist_into`). Returns the (possibly
-    grown) list and the number of overflows that were handled by growing it.
+    rows and enters those of its new neighbours (:func:`relist_into`: the pairs that can touch
+    before the horizon ``s_hi``, within ``reach``). Returns the (possibly grown) list and the
+    number of overflows that were handled by growing it.
     """
     m = relist_into(nl.yhat, nl.pref, nl.q, nl.nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv, nl.n_relist,
-                    nl.delta_b[0], x, disp, i, s, L, R, nc, cand)
+                    nl.delta_b[0], x, disp, i, s, L, R, nc, cand, reach, s_hi)
     n_over = 0
     if m < 0:
         m = -m - 1
@@ -521,9 +545,10 @@ def relist(nl, x, disp, i, s, L, R, nc, cand):
 
 
 @njit(**JIT_FLAGS)
-def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
+def rebuild(nl, x, disp, t_b, delta_b, L, R, nc, reach, s_hi):
     """Global rebuild at ``t_b`` (``x`` wrapped, strain 0): every ``Yhat_i = x_i``, ``e_i = 0``, all
-    rows from the pair list within ``R`` (:func:`.cells.pair_rows`, written into the rows directly), the cells refilled.
+    rows from the pairs that can touch at strains ``0 .. s_hi`` (swept distance below ``reach``,
+    :func:`.cells.pair_rows` on cells of side ``>= R``, written into the rows directly), the cells refilled.
 
     Returns the (possibly grown) list and the number of overflows handled by growing it.
     """
@@ -566,13 +591,13 @@ def rebuild(nl, x, disp, t_b, delta_b, L, R, nc):
             prv[h] = i
         head[c] = i
         cell_of[i] = c
-    need = pair_rows(yhat, L, delta_b, R, nl.nbr, nn)
+    need = pair_rows(yhat, L, delta_b, R, nl.nbr, nn, reach, 0.0, s_hi)
     n_over = 0
     if need > nl.nbr.shape[1]:
         nn[:] = 0  # nothing to copy: the rows are filled again
         nl = grow(nl, need + need // 4 + 1)
         n_over = 1
-        pair_rows(yhat, L, delta_b, R, nl.nbr, nn)
+        pair_rows(yhat, L, delta_b, R, nl.nbr, nn, reach, 0.0, s_hi)
     nl.valid[0] = 1
     nl.n_relist[0] = 0
     return nl, n_over

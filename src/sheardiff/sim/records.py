@@ -57,7 +57,8 @@ class KernelConfig(NamedTuple):
     L : box side. [a]; gamma : shear rate. [1/time]; e : restitution. [-]
     tau_inv : ``1/tau_p`` (0 = no drag). [1/time]; decay_half : ``exp(-dt/(2 tau_p))``. [-]
     dt : time step. [time]
-    radius, delta_shell, s_max, n_cells : neighbour-list geometry (:class:`.nlist.ShellGeometry`).
+    radius, delta_shell, s_max, n_cells, reach, list_strain : neighbour-list geometry
+        (:class:`.nlist.ShellGeometry`).
     max_events_per_particle : runaway guard, events per particle in one drift. [-]
     sort : spatially sort the particles at every global rebuild. [-]
     resort_relists : with no shear, force a global rebuild (and sort) at a step start after this
@@ -78,6 +79,8 @@ class KernelConfig(NamedTuple):
     delta_shell: float
     s_max: float
     n_cells: int
+    reach: float
+    list_strain: float
     max_events_per_particle: int
     sort: bool
     resort_relists: float
