@@ -4,7 +4,7 @@ For each ``St:phi`` point at L = 48 (seed 0): ``engine.init``, ``--warm`` time u
 accuracy-rule dt, then ``engine.advance`` over ``--window`` time units from that state (best of
 ``--repeat``). The same warmed state's kernel records are then used to time, in isolation,
 
-- one per-step pass: a drift of zero length (``collide.drift`` with ``h = 1e-12``: every
+- one per-step pass (one per step and one per sub-drift of a cut step): a drift of zero length (``collide.drift`` with ``h = 1e-12``: every
   particle's shell time, every listed pair once, the calendar built, every particle flown to the
   end) plus the step's closing pass (``engine._close_step``: wrap, half kicks);
 - one global rebuild (``engine._global_rebuild``: spatial sort, gathers, every row afresh).
@@ -28,6 +28,17 @@ import time
 import numpy as np
 
 DEFAULT_CASES = ["1:0.05", "1:0.2", "3.5:0.15", "5:0.15", "10:0.05", "10:0.3"]
+
+
+def _rebuild_of(engine):
+    """``engine._global_rebuild`` of this tree as ``f(p, nl, cfg, acc, t)`` (0.6.6 added the choice
+    of a new strain horizon as a sixth argument: True, as at a step start)."""
+    import inspect
+
+    f = engine._global_rebuild
+    if len(inspect.signature(f.py_func).parameters) > 5:
+        return lambda p, nl, cfg, acc, t: f(p, nl, cfg, acc, t, True)
+    return f
 
 
 def _records(s, p):
@@ -75,8 +86,8 @@ def bench_case(St, phi, L, warm, window, repeat):
     n_coll = s1.n_collisions - s.n_collisions
     rebuilds = (s1.n_rebuilds - s.n_rebuilds) / T
     cfg, parts, acc = _records(s, p)
-    nl = engine._global_rebuild(parts, s.nlist, cfg, acc, s.time)
-    t_rebuild = _best(lambda: engine._global_rebuild(parts, nl, cfg, acc, s.time), repeat, 10)
+    nl = _rebuild_of(engine)(parts, s.nlist, cfg, acc, s.time)
+    t_rebuild = _best(lambda: _rebuild_of(engine)(parts, nl, cfg, acc, s.time), repeat, 10)
     cal = collide.new_calendar(s.N)
     cand = np.empty(s.N, dtype=np.int64)
     log = new_log(0)
@@ -86,7 +97,9 @@ def bench_case(St, phi, L, warm, window, repeat):
     per_time = cpu / T
     return dict(St=St, phi=phi, N=s.N, dt=p.dt, nn=float(nl.nn.mean()), ms_per_time=per_time * 1e3,
                 coll_per_time=n_coll / T, us_per_coll=cpu / max(n_coll, 1) * 1e6,
-                pass_us=(t_pass + t_close) * 1e6, pass_share=(t_pass + t_close) / p.dt / per_time,
+                pass_us=(t_pass + t_close) * 1e6,
+                # one pass per step and one per cut drift (a horizon shorter than a step, 0.6.6)
+                pass_share=(t_pass + t_close) * (n + s1.n_subdrifts - s.n_subdrifts) / T / per_time,
                 rebuild_us=t_rebuild * 1e6, rebuilds_per_time=rebuilds, rebuild_share=t_rebuild * rebuilds / per_time,
                 shell_per_coll=(s1.n_shell - s.n_shell) / max(n_coll, 1))
 

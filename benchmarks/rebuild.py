@@ -22,6 +22,17 @@ import numpy as np
 DEFAULT_POINTS = ["5,0.15", "1,0.3", "10,0.3"]
 
 
+def _rebuild_of(engine):
+    """``engine._global_rebuild`` of this tree as ``f(p, nl, cfg, acc, t)`` (0.6.6 added the choice
+    of a new strain horizon as a sixth argument: True, as at a step start)."""
+    import inspect
+
+    f = engine._global_rebuild
+    if len(inspect.signature(f.py_func).parameters) > 5:
+        return lambda p, nl, cfg, acc, t: f(p, nl, cfg, acc, t, True)
+    return f
+
+
 def _timed(f, repeats, inner):
     f()
     ts = []
@@ -55,19 +66,20 @@ def time_point(St, phi, L, seed, steps, repeats, inner):
                        **{k: np.zeros(1, dtype=np.int64) for k in ("n_collisions", "n_rebuilds", "n_shell",
                                                                    "n_subdrifts", "n_overflows", "n_tc_elastic",
                                                                    "n_encounters")})
-    pieces = {"sort_order": lambda: nlist.sort_order(x, cfg.L, cfg.n_cells)}
-    # 0.6.6 added the swept criterion's reach and strain window to pair_rows and rebuild
+    # 0.6.6: the swept criterion's reach and strain window in pair_rows and rebuild, and the list's
+    # own horizon and cells (the adaptive horizon)
     swept = getattr(cfg, "reach", None) is not None
-    window = (cfg.reach, 0.0, cfg.list_strain) if swept else ()
+    R, nc = (float(nl.radius[0]), int(nl.n_cells[0])) if hasattr(nl, "radius") else (cfg.radius, cfg.n_cells)
+    window = (cfg.reach, 0.0, nlist.list_strain_of(float(nl.horizon[0]), cfg.gamma)) if swept else ()
+    pieces = {"sort_order": lambda: nlist.sort_order(x, cfg.L, nc)}
     if hasattr(cells, "pair_rows"):
         nbr, nn = nl.nbr.copy(), nl.nn.copy()
-        pieces["cells.pair_rows"] = lambda: cells.pair_rows(x, cfg.L, delta, cfg.radius, nbr, nn, *window)
+        pieces["cells.pair_rows"] = lambda: cells.pair_rows(x, cfg.L, delta, R, nbr, nn, *window)
     else:
-        pieces["cells.build_pair_list"] = lambda: cells.build_pair_list(x, cfg.L, delta, cfg.radius)
-    pieces["nlist.rebuild"] = lambda: nlist.rebuild(nl, x, disp, s.time, delta, cfg.L, cfg.radius, cfg.n_cells,
-                                                    *window[::2])
-    pieces["engine._global_rebuild"] = lambda: engine._global_rebuild(part, nl, cfg, acc, s.time)
-    print(f"St {St:g}, phi {phi:g}: N {N}, R {cfg.radius:.3f} a, {cfg.n_cells} cells per side, "
+        pieces["cells.build_pair_list"] = lambda: cells.build_pair_list(x, cfg.L, delta, R)
+    pieces["nlist.rebuild"] = lambda: nlist.rebuild(nl, x, disp, s.time, delta, cfg.L, R, nc, *window[::2])
+    pieces["engine._global_rebuild"] = lambda: _rebuild_of(engine)(part, nl, cfg, acc, s.time)
+    print(f"St {St:g}, phi {phi:g}: N {N}, R {R:.3f} a, {nc} cells per side, "
           f"{nl.nn.mean():.2f} neighbours per particle")
     for name, f in pieces.items():
         t = _timed(f, repeats, inner) / N * 1e9

@@ -118,6 +118,7 @@ def long_horizon(monkeypatch):
     from sheardiff.sim import nlist
 
     monkeypatch.setattr(nlist, "S_MAX", 0.3)
+    monkeypatch.setattr(nlist, "HORIZON_EXCURSION", 0.0)  # the fixed horizon
 
 
 def test_long_steps_are_cut_at_the_strain_horizon_into_exact_sub_drifts_that_match_brute_force(long_horizon):
@@ -152,6 +153,7 @@ def test_thin_shells_and_a_tiny_capacity_still_match_brute_force(monkeypatch):
     from sheardiff.sim import nlist
 
     monkeypatch.setattr(nlist, "S_MAX", 0.05)
+    monkeypatch.setattr(nlist, "HORIZON_EXCURSION", 0.0)  # the fixed horizon
     monkeypatch.setattr(nlist, "INITIAL_CAPACITY", 1)
     p = SimParams(phi=0.25, St=2.0, e=0.8, L=9.0, T0=3.0, seed=7, tc_time=0.0, shell_width=0.05)
     s = engine.init(p)

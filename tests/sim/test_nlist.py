@@ -233,16 +233,19 @@ def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(se
     assert sorted(seen) == list(range(N))
 
 
-@pytest.mark.parametrize("dt,St,phi,shell", [(0.01, 2.0, 0.3, 0.3), (0.3, 10.0, 0.2, 0.3), (0.7, 5.0, 0.35, 0.2),
-                                             (0.3, 5.0, 0.3, None)])
-def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, phi, shell, monkeypatch):
+@pytest.mark.parametrize("dt,St,phi,shell,T0", [(0.01, 2.0, 0.3, 0.3, 4.0), (0.3, 10.0, 0.2, 0.3, 4.0),
+                                                (0.7, 5.0, 0.35, 0.2, 4.0), (0.3, 5.0, 0.3, None, 4.0),
+                                                (0.125, 10.0, 0.3, None, 70.0)])
+def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, phi, shell, T0, monkeypatch):
     """After every step of sheared runs (short and long steps, thin shells for many shell events
     and the default geometry): every excursion inside its shell, the identity
     r_ij = S(s)(Yhat_i - Yhat_j) + e_i - e_j for all listed-radius pairs, and every pair that is
-    not listed apart (no unlisted pair at contact)."""
-    if shell is not None:
+    not listed apart (no unlisted pair at contact). With the default geometry the horizon is the
+    adaptive one (at St 10, phi 0.30 a fraction of a step, several lists per step)."""
+    if shell is not None:  # a fixed long horizon: many shell events
         monkeypatch.setattr(nlist, "S_MAX", 0.4)
-    p = SimParams(phi=phi, St=St, L=9.6, T0=4.0, seed=2, shell_width=shell)
+        monkeypatch.setattr(nlist, "HORIZON_EXCURSION", 0.0)
+    p = SimParams(phi=phi, St=St, L=9.6, T0=T0, seed=2, shell_width=shell)
     s = engine.init(p)
     s.dt = dt
     worst_e, worst_margin, worst_err = 0.0, math.inf, 0.0
@@ -256,6 +259,8 @@ def test_list_criterion_holds_over_sheared_runs_checked_by_brute_force(dt, St, p
     assert worst_err < 1e-9
     assert worst_margin > 0.0
     assert s.n_shell > (p.N if shell is not None else 0) and s.n_collisions > p.N and s.max_overlap < 1e-9
+    if T0 > 10.0:  # hot: the adaptive horizon is a fraction of a step
+        assert s.n_subdrifts >= 25 and s.nlist.horizon[0] < 0.5 * p.shear_rate * dt
 
 
 def test_spatial_sorting_keeps_the_public_particle_order(monkeypatch):
@@ -379,7 +384,9 @@ def test_a_horizon_fitted_to_whole_steps_rebuilds_every_k_steps_and_leaves_the_s
     steps, the split engine's trajectory is the same to the bit as with the unfitted horizon (its
     larger radius only adds pairs that cannot touch). Where it is exactly k steps, the unfitted
     horizon was cut by a roundoff after k - 1 steps now and then (exact flights: 23 rebuilds in 40
-    steps instead of 20; split at St 1: 11 in 80 instead of 10), so those trajectories differ."""
+    steps instead of 20; split at St 1: 11 in 80 instead of 10), so those trajectories differ.
+    (The fixed horizon; the adaptive one is fitted by nlist.choose_horizon.)"""
+    monkeypatch.setattr(nlist, "HORIZON_EXCURSION", 0.0)
     p = SimParams(St=St, phi=phi, L=16.0, seed=3, integrator=integrator, T0=1.0)
     s = engine.advance(engine.init(p), p, steps)
     assert s.n_rebuilds == steps // steps_per_rebuild and s.n_subdrifts == 0 and s.n_collisions > 0.4 * p.N
@@ -395,10 +402,11 @@ def test_a_horizon_fitted_to_whole_steps_rebuilds_every_k_steps_and_leaves_the_s
 
 
 @pytest.mark.parametrize("St, phi, T0, steps", [(5.0, 0.15, 8.0, 60), (10.0, 0.3, 70.0, 12)])
-def test_the_swept_list_gives_the_same_collisions_to_the_bit_as_the_sphere_list(St, phi, T0, steps, monkeypatch):
-    """Both lists are complete, so a sheared run with the swept criterion and the same run with
-    every pair within the sphere R listed (the criterion up to 0.6.5) meet the same collisions at
-    the same times and end in the same state, to the bit; the swept rows are shorter."""
+def test_the_swept_list_gives_the_same_collisions_to_the_bit_as_a_larger_list(St, phi, T0, steps, monkeypatch):
+    """Both lists are complete, so a sheared run with the swept criterion and the same run with a
+    larger reach (the sphere bound R of the fixed horizon swept by the shear: a superset, with
+    every pair of the old sphere list) meet the same collisions at the same times and end in the
+    same state, to the bit; the swept rows are shorter."""
     p = SimParams(phi=phi, St=St, L=14.0, T0=T0, seed=3)
     s0 = engine.init(p)
     runs = {}
@@ -406,8 +414,7 @@ def test_the_swept_list_gives_the_same_collisions_to_the_bit_as_the_sphere_list(
     for name in ("swept", "sphere"):
         if name == "sphere":
             monkeypatch.setattr(engine, "kernel_config",
-                                lambda st, pr: swept_config(st, pr)._replace(reach=swept_config(st, pr).radius,
-                                                                            list_strain=0.0))
+                                lambda st, pr: swept_config(st, pr)._replace(reach=swept_config(st, pr).radius))
         log = {"capacity": 200_000}
         runs[name] = (engine.advance(s0, p, steps, event_log=log), log)
     (a, la), (b, lb) = runs["swept"], runs["sphere"]
@@ -417,3 +424,63 @@ def test_the_swept_list_gives_the_same_collisions_to_the_bit_as_the_sphere_list(
     for name in ("x", "v", "disp"):
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     assert a.nlist.nn.mean() < 0.95 * b.nlist.nn.mean()
+
+
+def _horizon_reference(u, gamma, dt, delta, excursion, s_cap):
+    """choose_horizon written out (Python): nearest whole steps or whole fraction of a step."""
+    s = excursion * delta * gamma / u
+    ss = gamma * dt
+    s = round(s / ss) * ss if s >= ss else ss / round(ss / s)
+    return min(s * (1.0 + nlist.HORIZON_MARGIN), s_cap)
+
+
+def test_the_adaptive_horizon_is_the_rms_speed_rule_fitted_to_whole_steps_or_fractions():
+    """choose_horizon from the rms peculiar speed of the state (v - gamma x2 e1): the time in which
+    it crosses HORIZON_EXCURSION shell widths, as k steps or 1/k step, capped; the fixed horizon
+    for excursion 0, none without shear."""
+    rng = np.random.default_rng(4)
+    gamma, dt, delta, c, s_cap = 1.0, 0.125, 0.5, 0.65, 0.5
+    for u in (0.05, 0.3, 1.0, 2.5, 2.7, 3.0, 7.0, 14.5, 40.0):
+        x = rng.random((500, 3)) * 10.0
+        C = rng.normal(size=(500, 3))
+        C *= u / np.sqrt((C**2).sum(1).mean())  # rms |C| = u exactly
+        v = C.copy()
+        v[:, 0] += gamma * x[:, 1]
+        got = nlist.choose_horizon(x, v, gamma, dt, delta, c, 0.08, s_cap)
+        assert got == pytest.approx(_horizon_reference(u, gamma, dt, delta, c, s_cap), rel=1e-12)
+        k = got / (1 + nlist.HORIZON_MARGIN) / (gamma * dt)
+        assert got == s_cap or abs(k - round(k)) < 1e-9 or abs(1 / k - round(1 / k)) < 1e-9
+    assert nlist.choose_horizon(x, v, gamma, dt, delta, 0.0, 0.08, s_cap) == 0.08
+    assert nlist.choose_horizon(x, v, 0.0, dt, delta, c, 0.08, s_cap) == np.inf
+    assert nlist.choose_horizon(x, np.zeros_like(v) + gamma * x[:, 1:2] * [1, 0, 0], gamma, dt, delta, c, 0.08,
+                                s_cap) == s_cap  # at rest in the shear flow: the cap
+
+
+def test_the_adaptive_horizon_changes_no_collision_and_rebuilds_k_times_a_step_when_hot(monkeypatch):
+    """A hot dense run (rms speed ~14: lists of a fraction of a step) with the adaptive horizon
+    and with the fixed one meets the same collisions at the same times (to roundoff, before chaos
+    amplifies it); the adaptive one rebuilds several times per step and re-lists fewer particles;
+    its trajectory does not depend on how the steps are split into calls."""
+    p = SimParams(phi=0.3, St=10.0, L=12.0, T0=70.0, seed=4)
+    s0 = engine.init(p)
+    runs = []
+    adaptive = nlist.HORIZON_EXCURSION
+    for c in (adaptive, 0.0):
+        monkeypatch.setattr(nlist, "HORIZON_EXCURSION", c)
+        log = {"capacity": 200_000}
+        runs.append((engine.advance(s0, p, 16, event_log=log), log))
+    (a, la), (b, lb) = runs
+    assert a.n_rebuilds >= 3 * 16 and b.n_rebuilds <= 2 * 16 and a.n_shell < 0.5 * b.n_shell
+    n = min(len(la["t"]), len(lb["t"]))
+    assert n > 5 * p.N
+    k = n // 5  # (dense and hot: the roundoff grows to 1e-9 within a third of the run)
+    np.testing.assert_array_equal(np.sort(la["pairs"][:k], axis=1), np.sort(lb["pairs"][:k], axis=1))
+    np.testing.assert_allclose(la["t"][:k], lb["t"][:k], rtol=0, atol=1e-9)
+    monkeypatch.setattr(nlist, "HORIZON_EXCURSION", adaptive)
+    one = engine.advance(s0, p, 16)
+    split = s0
+    for m in (3, 1, 5, 7):
+        split = engine.advance(split, p, m)
+    for name in ("x", "v", "disp", "virial"):
+        np.testing.assert_array_equal(getattr(split, name), getattr(one, name))
+    assert split.n_rebuilds == one.n_rebuilds == a.n_rebuilds

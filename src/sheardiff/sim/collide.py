@@ -32,7 +32,8 @@ from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
 from sheardiff.sim import flight as _flight
-from sheardiff.sim.nlist import LIST_OK, attach, capacity_needed, excursion_of, grow, relist_into, shell_root
+from sheardiff.sim.nlist import (LIST_OK, attach, capacity_needed, excursion_of, grow, list_strain_of, relist_into,
+                                  shell_root)
 from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
 
 #: Contact distance ``2a`` (one value for straight lines and exact flights). [a]
@@ -332,10 +333,10 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     tc_time = cfg.tc_time
     n_tc_elastic = acc.n_tc_elastic
     delta_shell = cfg.delta_shell
-    radius = cfg.radius
-    n_cells = cfg.n_cells
+    radius = nl.radius[0]  # the list's own cells and horizon (engine._global_rebuild)
+    n_cells = nl.n_cells[0]
     reach = cfg.reach
-    list_strain = cfg.list_strain
+    list_strain = list_strain_of(nl.horizon[0], gamma)
     delta0 = le_offset_at(gamma * t_abs0, L)
     s0 = gamma * (t_abs0 - nl.t_b[0])
     flag = 0

@@ -17,14 +17,17 @@ Collisions are exact, so dt only controls the drag splitting and may be long (ma
 per particle per step). Candidate pairs come from per-particle neighbour lists in the frozen
 shear frame (:mod:`.nlist`), kept complete inside the drift by shell events: when a particle's
 excursion from its reference point reaches ``delta_shell`` it is re-listed at that instant. The
-only global rebuild is required by the strain horizon ``s_max`` of the frozen frame; a drift that
-would pass it is cut there into exact sub-drifts (nothing changes in the physics). All steps of
-one ``advance`` call run inside one numba kernel, :func:`run_steps`:
+only global rebuild is required by the strain horizon of the frozen frame, which each list built
+at a step start chooses from the state (:func:`.nlist.choose_horizon`: about the time a particle
+of the rms peculiar speed takes to cross 0.65 shell widths, in whole steps or whole fractions of a
+step); a drift that would pass it is cut there into exact sub-drifts (nothing changes in the
+physics). All steps of one ``advance`` call run inside one numba kernel, :func:`run_steps`:
 
     half_kick                                   # step 0 only; later steps: in _close_step
     for each step:
-        repeat (sub-drifts, normally one):
-            if list invalid or the horizon is near: global rebuild (spatial sort, cells, lists)
+        repeat (sub-drifts: one, or k for a horizon of 1/k step):
+            if list invalid or the horizon is near: global rebuild (at a step start a new horizon;
+                                                    spatial sort, cells, lists)
             h = min(rest of the step, time to the strain horizon)
             drift(h)                            # heap of contacts and shell events
         _close_step: wrap, half kick, [next step: half kick]
@@ -50,7 +53,7 @@ from sheardiff.sim import seed as _seed
 from sheardiff.sim.box import le_offset, wrap_all, wrap_point
 from sheardiff.sim.collide import OVERLAP_TOL, drift, new_calendar
 from sheardiff.sim.drag import half_kick, kick_decay, kicked
-from sheardiff.sim.nlist import rebuild, sort_order
+from sheardiff.sim.nlist import choose_horizon, horizon_radius, list_strain_of, rebuild, sort_order
 from sheardiff.sim.records import Accumulators, EngineFlag, KernelConfig, Particles, Snapshots, new_log, new_snapshots
 from sheardiff.state import State
 
@@ -115,15 +118,26 @@ def _scatter(src, perm):
 
 
 @njit(**JIT_FLAGS)
-def _global_rebuild(p, nl, cfg, acc, t):
-    """Global rebuild at time ``t`` (positions wrapped): optional spatial sort, then every particle
-    listed afresh with reference time ``t_b = t`` (:func:`.nlist.rebuild`). Returns the list."""
+def _global_rebuild(p, nl, cfg, acc, t, choose):
+    """Global rebuild at time ``t`` (positions wrapped): with ``choose`` a new strain horizon
+    (:func:`.nlist.choose_horizon`) and its cells, else the list's own; optional spatial sort, then
+    every particle listed afresh with reference time ``t_b = t`` (:func:`.nlist.rebuild`). Returns
+    the list."""
+    gamma = cfg.gamma
+    if choose:
+        nl.horizon[0] = choose_horizon(p.x, p.v, gamma, cfg.dt, cfg.delta_shell, cfg.horizon_excursion, cfg.s_max,
+                                       cfg.s_cap)
+        R = horizon_radius(cfg.reach, nl.horizon[0], gamma)
+        nc = int(math.floor(cfg.L / R))
+    else:
+        R = nl.radius[0]
+        nc = nl.n_cells[0]
     if cfg.sort:
         _permute(p.x, p.v, p.disp, p.perm, p.collisions, p.last_collision, p.last_partner,
-                 sort_order(p.x, cfg.L, cfg.n_cells))
+                 sort_order(p.x, cfg.L, nc))
     p.count[:] = 0
-    nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(cfg.gamma * t, cfg.L), cfg.L, cfg.radius, cfg.n_cells,
-                          cfg.reach, cfg.list_strain)
+    nl, n_over = rebuild(nl, p.x, p.disp, t, le_offset(gamma * t, cfg.L), cfg.L, R, nc, cfg.reach,
+                         list_strain_of(nl.horizon[0], gamma))
     acc.n_overflows[0] += n_over
     acc.n_rebuilds[0] += 1
     return nl
@@ -188,7 +202,6 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
     gamma = cfg.gamma
     cal = new_calendar(N)
     cand = np.empty(N, dtype=np.int64)
-    horizon = cfg.s_max / gamma if gamma > 0.0 else np.inf
     capacity = snap.x.shape[0]
     for s in range(n_steps):
         t = (step0 + s) * dt
@@ -198,6 +211,7 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
         while True:
             tseg = t + done
             rest = dt - done
+            horizon = nl.horizon[0] / gamma if gamma > 0.0 else np.inf  # (the list's own, nlist.choose_horizon)
             left = nl.t_b[0] + horizon - tseg
             need = nl.valid[0] == 0
             if left < rest and left < 0.5 * horizon:
@@ -206,7 +220,9 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
                     and nl.n_relist[0] > cfg.resort_relists * N):
                 need = True
             if need:
-                nl = _global_rebuild(p, nl, cfg, acc, tseg)
+                # a new horizon at a step start (or for a new list), the list's own within a step
+                nl = _global_rebuild(p, nl, cfg, acc, tseg, done == 0.0 or nl.valid[0] == 0)
+                horizon = nl.horizon[0] / gamma if gamma > 0.0 else np.inf
                 left = horizon
             h = rest
             last = True
@@ -255,7 +271,8 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
                         tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
                         decay_half=1.0 if exact else kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
                         radius=geom.radius, delta_shell=geom.delta_shell, s_max=geom.s_max,
-                        n_cells=geom.n_cells, reach=geom.reach, list_strain=geom.list_strain,
+                        n_cells=geom.n_cells, reach=geom.reach, list_strain=geom.list_strain, s_cap=geom.s_cap,
+                        horizon_excursion=_nl.HORIZON_EXCURSION if gamma > 0.0 else 0.0,
                         max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
                         sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0,
                         tc_time=float(params.tc_time), exact_drag=exact)
@@ -288,11 +305,12 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     s = state.copy() if copy else state
     N = s.x.shape[0]
     cfg = kernel_config(s, params)
-    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells, cfg.reach, cfg.list_strain)
+    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells, cfg.reach, cfg.list_strain,
+                             cfg.s_cap)
     if s.perm is None:
         s.perm = np.arange(N, dtype=np.int64)
     if s.nlist is None or s.list_geometry != geom:
-        s.nlist = _nl.empty_list(N, cfg.n_cells)
+        s.nlist = _nl.empty_list(N, max(cfg.n_cells, _nl.most_cells(cfg.L, cfg.reach)))
         s.list_geometry = geom
     perm = s.perm
     # the kernel works in its own (sorted) order; gather the public arrays into it

@@ -46,8 +46,12 @@ its old neighbours' lists, its new neighbours found from a cell list over the ``
 side ``>= R`` in the frozen box, 27-cell stencil less the cells farther than ``R``, the row
 across the x2 boundary shifted by ``delta_b``) and entered in both lists. The strain horizon is kept by a global rebuild
 (:func:`rebuild`: new ``t_b``, every particle listed afresh, optional spatial sort) before the
-strain since ``t_b`` would pass ``s_max`` (the engine cuts a drift there if needed); given the
-step's strain, ``s_max`` is rounded down to whole steps (:func:`fitted_horizon`).
+strain since ``t_b`` would pass it (the engine cuts a drift there if needed). Each list has its own
+horizon (``NeighbourList.horizon``, with the cells ``radius``, ``n_cells`` sized for it), chosen at
+a rebuild at a step start from the state (:func:`choose_horizon`: the time in which a particle of
+the rms peculiar speed crosses :data:`HORIZON_EXCURSION` shell widths, in whole steps or whole
+fractions of a step, at most ``s_cap``); with ``HORIZON_EXCURSION = 0`` it is the fixed ``s_max``
+(:func:`strain_horizon`) rounded down to whole steps (:func:`fitted_horizon`).
 
 Capacity. ``nbr`` has a fixed number of columns; a list that would overflow is reported
 (:data:`LIST_OVERFLOW`) before anything is written, the caller enlarges the record
@@ -80,6 +84,18 @@ S_MAX_DILUTE = 0.2
 #: of ``t_b + s_max / gamma - t`` at the longest run times (1e-16 t against 1e-6 dt). [-]
 HORIZON_MARGIN = 1e-6
 DENSE_PHI = 0.2
+#: Adaptive strain horizon (:func:`choose_horizon`): a list built at a step start lasts the time
+#: ``t_h = HORIZON_EXCURSION delta_shell / u`` in which a particle of the rms peculiar speed ``u``
+#: (measured then) moves this many shell widths, fitted to whole steps or whole fractions of a
+#: step. Rebuilds re-list every particle at ~200 ns each (the cell scan of ``pair_rows``), a shell
+#: event one particle at ~1 us, so the list should end before the excursions reach the shell. At
+#: L 48 (benchmarks/README.md, 0.6.6) the fastest fixed horizon had ``u t_h / delta`` = 0.55-0.85 at
+#: St 5 and 10, phi 0.05-0.30, and 0.5-1.2 at St 1, phi 0.05 and 0.30. 0 = the fixed horizon
+#: :func:`strain_horizon` (the rule up to 0.6.5). [-]
+HORIZON_EXCURSION = 0.65
+#: Longest adaptive horizon (quenched states, cold starts): the cells are sized for the list's
+#: own horizon, but a long one lists more pairs (``pi + s_max``) and costs shell events. [-]
+S_MAX_ADAPTIVE = 0.5
 #: Range of a shell width given by the caller (``shell_geometry(..., delta=)``). [a]
 SHELL_WIDTH_RANGE = (0.05, 4.0)
 #: First guess of the neighbour capacity per particle (grown on overflow). [-]
@@ -98,7 +114,8 @@ LIST_OVERFLOW = int(ListStatus.OVERFLOW)
 
 
 class ShellGeometry(NamedTuple):
-    """Parameters of the list criterion (module docstring).
+    """Parameters of the list criterion (module docstring): the fixed horizon ``s_max`` and its
+    cells, and the cap ``s_cap`` of the adaptive horizon (:func:`choose_horizon`).
 
     radius : bound ``R`` on the frozen-frame separation of a listed pair (the cells' least side). [a]
     delta_shell : largest excursion ``|e_i|`` before a shell event. [a]
@@ -107,6 +124,7 @@ class ShellGeometry(NamedTuple):
     reach : ``2a + 2 delta_shell`` with the roundoff margins: the swept distance below which a
         pair is listed. [a]
     list_strain : the horizon of the criterion, ``s_max`` with its margin (0 without shear). [-]
+    s_cap : longest adaptive horizon, fitted to whole steps; its cells fit the box. [-]
     """
 
     radius: float
@@ -115,6 +133,7 @@ class ShellGeometry(NamedTuple):
     n_cells: int
     reach: float
     list_strain: float
+    s_cap: float
 
 
 class NeighbourList(NamedTuple):
@@ -132,6 +151,11 @@ class NeighbourList(NamedTuple):
     delta_b : Lees-Edwards offset at ``t_b``, (1,). [a]
     valid : 1 when the lists are complete for the current state, (1,). [-]
     n_relist : shell events since the last global rebuild, (1,). [-]
+    horizon : strain horizon of this list, ``s_max`` of the criterion from ``t_b`` (chosen at the
+        rebuild, :func:`choose_horizon`; ``inf`` without shear), (1,). [-]
+    radius : bound ``R`` on a listed pair's frozen-frame separation at that horizon, (1,). [a]
+    n_cells : cells per side of the frozen-frame cell list (side ``L/n >= radius``; ``head``
+        holds room for the most cells any horizon can have), (1,). [-]
     """
 
     yhat: np.ndarray
@@ -147,16 +171,20 @@ class NeighbourList(NamedTuple):
     delta_b: np.ndarray
     valid: np.ndarray
     n_relist: np.ndarray
+    horizon: np.ndarray
+    radius: np.ndarray
+    n_cells: np.ndarray
 
 
 def empty_list(N: int, nc: int, capacity: int | None = None) -> NeighbourList:
-    """An invalid (to be rebuilt) list for ``N`` particles and ``nc^3`` cells (capacity default
-    :data:`INITIAL_CAPACITY`)."""
+    """An invalid (to be rebuilt) list for ``N`` particles and at most ``nc^3`` cells (capacity
+    default :data:`INITIAL_CAPACITY`)."""
     capacity = INITIAL_CAPACITY if capacity is None else int(capacity)
     return NeighbourList(np.zeros((N, 3)), np.zeros((N, 3)), np.zeros(N), np.zeros((N, capacity), dtype=np.int32),
                          np.zeros(N, dtype=np.int64), np.zeros(N, dtype=np.int64), -np.ones(nc**3, dtype=np.int64),
                          -np.ones(N, dtype=np.int64), -np.ones(N, dtype=np.int64), np.zeros(1), np.zeros(1),
-                         np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64))
+                         np.zeros(1, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1), np.zeros(1),
+                         np.full(1, nc, dtype=np.int64))
 
 
 def _g0_cs(phi: float) -> float:
@@ -249,7 +277,69 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
     nc = int(math.floor(L / R_list))
     if nc < 3 or L / nc < R_list:
         raise ValueError(f"box L = {L} too small for three neighbour-list cells of side {R_list}")
-    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc), float(reach), float(s_lim))
+    # the adaptive horizon's cap: S_MAX_ADAPTIVE, shortened until its cells fit three times
+    s_cap = s_max
+    if gamma > 0:
+        s_cap = fitted_horizon(max(S_MAX_ADAPTIVE, s_max), step_strain)
+        while s_cap > s_max and int(math.floor(L / horizon_radius(reach, s_cap, gamma))) < 3:
+            s_cap = max(s_max, fitted_horizon(0.8 * s_cap, step_strain) if step_strain else 0.8 * s_cap)
+    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc), float(reach), float(s_lim),
+                         float(s_cap))
+
+
+def most_cells(L: float, reach: float) -> int:
+    """Cells per side of the shortest horizon (``R = reach``): the room a list's ``head`` needs. [-]"""
+    return int(math.floor(L / reach))
+
+
+@njit(inline="always", **JIT_FLAGS)
+def list_strain_of(horizon, gamma):
+    """End of the criterion's strain window for a list of strain horizon ``horizon``: the horizon
+    with the roundoff margin of the module docstring, 0 without shear. [-]"""
+    return horizon * (1.0 + 1e-9) if gamma > 0.0 else 0.0
+
+
+@njit(inline="always", **JIT_FLAGS)
+def horizon_radius(reach, horizon, gamma):
+    """Bound ``R = reach / sigma_min`` on a listed pair's frozen-frame separation (the cells'
+    least side) for a list of strain horizon ``horizon``. [a]"""
+    return reach / sigma_min(list_strain_of(horizon, gamma))
+
+
+@njit(**JIT_FLAGS)
+def choose_horizon(x, v, gamma, dt, delta_shell, excursion, s_fixed, s_cap):
+    """Strain horizon of a list built now (:data:`HORIZON_EXCURSION`). [-]
+
+    x, v : positions and velocities (N, 3), the peculiar velocity ``C = v - gamma x2 e1``. [a, a/time]
+    gamma : shear rate (0: no horizon, ``inf``). [1/time]; dt : time step. [time]
+    delta_shell : shell width. [a]; excursion : ``u t_h / delta_shell`` (0: ``s_fixed``). [-]
+    s_fixed : the fixed horizon (:func:`shell_geometry`'s ``s_max``). [-]
+    s_cap : the longest horizon (``s_cap``). [-]
+
+    ``s = gamma t_h`` becomes the nearest whole number of steps of strain ``gamma dt`` (at least
+    one), or below one step the nearest whole fraction ``gamma dt / k``, times ``1 +
+    HORIZON_MARGIN``; at most ``s_cap``. A function of the state alone, so the trajectory does not
+    depend on how the steps are split into calls.
+    """
+    if not gamma > 0.0:
+        return np.inf
+    if excursion == 0.0:
+        return s_fixed
+    N = x.shape[0]
+    u2 = 0.0
+    for i in range(N):
+        c1 = v[i, 0] - gamma * x[i, 1]
+        u2 += c1 * c1 + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+    if not u2 > 0.0:
+        return s_cap
+    s = excursion * delta_shell * gamma / math.sqrt(u2 / N)
+    ss = gamma * dt
+    if s >= ss:
+        s = math.floor(s / ss + 0.5) * ss
+    else:
+        s = ss / math.floor(ss / s + 0.5)
+    s *= 1.0 + HORIZON_MARGIN
+    return s if s < s_cap else s_cap
 
 
 # ---------------------------------------------------------------- excursion and shell time
@@ -482,7 +572,7 @@ def grow(nl, need):
         for k in range(nn[i]):
             nbr[i, k] = old[i, k]
     return NeighbourList(nl.yhat, nl.pref, nl.q, nbr, nl.nn, nl.cell_of, nl.head, nl.nxt, nl.prv, nl.t_b,
-                         nl.delta_b, nl.valid, nl.n_relist)
+                         nl.delta_b, nl.valid, nl.n_relist, nl.horizon, nl.radius, nl.n_cells)
 
 
 @njit(inline="always", **JIT_FLAGS)
@@ -548,13 +638,16 @@ def relist(nl, x, disp, i, s, L, R, nc, cand, reach, s_hi):
 def rebuild(nl, x, disp, t_b, delta_b, L, R, nc, reach, s_hi):
     """Global rebuild at ``t_b`` (``x`` wrapped, strain 0): every ``Yhat_i = x_i``, ``e_i = 0``, all
     rows from the pairs that can touch at strains ``0 .. s_hi`` (swept distance below ``reach``,
-    :func:`.cells.pair_rows` on cells of side ``>= R``, written into the rows directly), the cells refilled.
+    :func:`.cells.pair_rows` on cells of side ``>= R``, written into the rows directly), the cells
+    refilled (``nc`` per side, at most the room of ``head``; the list records ``R`` and ``nc``).
 
     Returns the (possibly grown) list and the number of overflows handled by growing it.
     """
     N = x.shape[0]
     nl.t_b[0] = t_b
     nl.delta_b[0] = delta_b
+    nl.radius[0] = R
+    nl.n_cells[0] = nc
     yhat = nl.yhat
     pref = nl.pref
     q = nl.q
@@ -648,7 +741,7 @@ def unlisted_contact_margin(x, disp, nl: NeighbourList, time: float, gamma: floa
             listed[pos[(a, b)]] = True
     margin = float((dist[~listed] - 2.0).min()) if (~listed).any() else math.inf
     rho, _ = min_image_array(nl.yhat[iu] - nl.yhat[ju], float(nl.delta_b[0]), L)
-    near = np.sqrt((rho**2).sum(1)) < geom.radius
+    near = np.sqrt((rho**2).sum(1)) < float(nl.radius[0])
     Srho = rho.copy()
     Srho[:, 0] += s * rho[:, 1]
     pred = Srho + e[iu] - e[ju]

@@ -57,8 +57,11 @@ class KernelConfig(NamedTuple):
     L : box side. [a]; gamma : shear rate. [1/time]; e : restitution. [-]
     tau_inv : ``1/tau_p`` (0 = no drag). [1/time]; decay_half : ``exp(-dt/(2 tau_p))``. [-]
     dt : time step. [time]
-    radius, delta_shell, s_max, n_cells, reach, list_strain : neighbour-list geometry
-        (:class:`.nlist.ShellGeometry`).
+    radius, delta_shell, s_max, n_cells, reach, list_strain, s_cap : neighbour-list geometry
+        (:class:`.nlist.ShellGeometry`: the fixed horizon ``s_max`` and its cells, the cap
+        ``s_cap`` of the adaptive one).
+    horizon_excursion : adaptive strain horizon, ``u t_h / delta_shell`` at a step start
+        (:func:`.nlist.choose_horizon`; 0 = the fixed ``s_max``). [-]
     max_events_per_particle : runaway guard, events per particle in one drift. [-]
     sort : spatially sort the particles at every global rebuild. [-]
     resort_relists : with no shear, force a global rebuild (and sort) at a step start after this
@@ -81,6 +84,8 @@ class KernelConfig(NamedTuple):
     n_cells: int
     reach: float
     list_strain: float
+    s_cap: float
+    horizon_excursion: float
     max_events_per_particle: int
     sort: bool
     resort_relists: float
