@@ -104,7 +104,12 @@ def format_summary(result) -> str:
             out.append("    " + "".join(cells))
         return out
 
-    lines.append(f"  kinetic stress T_ij = <C_i C_j>   (T = {_fmt(s['T'])})  [(gamma a)^2]")
+    T_text = _fmt(s["T"])
+    if s.get("T_err") is not None:
+        T_text += " +- " + _fmt(s["T_err"], 2)
+        if not s.get("T_err_plateau", 1):
+            T_text += ", a lower bound: no blocking plateau"
+    lines.append(f"  kinetic stress T_ij = <C_i C_j>   (T = {T_text})  [(gamma a)^2]")
     lines += matrix("T_ij", "T_ij_err")
     lines.append(f"  tau_c = {_fmt(tau_c)}  collision frequency = {_fmt(s['collision_frequency'])}  "
                  f"tau_p/tau_c = {_fmt(ratio)}  collisions = {s['n_collisions']}"

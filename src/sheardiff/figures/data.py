@@ -100,6 +100,24 @@ def pick_regime(ignited_ratio, ignited_T) -> tuple[str, int | None]:
 
 
 # --------------------------------------------------------------------------- simulations
+def temperature_error(row) -> float:
+    """Standard error of a run's T from its store row: the blocking of the series ``T(t)``
+    (``T_err``, since 0.6.6); for runs from before it the components' blocking errors as if they
+    were independent, ``sqrt(sum_k T_ij_err_kk^2) / 3`` (too small by up to ``sqrt 3``: the
+    components fluctuate together). [(gamma a)^2]"""
+    def g(name):
+        try:
+            return float(row.get(name, np.nan))
+        except (TypeError, ValueError):
+            return np.nan
+
+    T_err = g("T_err")
+    if np.isfinite(T_err):
+        return T_err
+    errs = [g(f"T_ij_err_{k}{k}") for k in (1, 2, 3)]
+    return math.sqrt(sum(e * e for e in errs if np.isfinite(e))) / 3.0
+
+
 def _summary_errors(row) -> dict:
     def g(name, default=np.nan):
         v = row.get(name, default)
@@ -110,7 +128,7 @@ def _summary_errors(row) -> dict:
 
     T = g("T")
     T11 = g("T_ij_11")
-    T_err = math.sqrt(sum(g(f"T_ij_err_{k}{k}", 0.0) ** 2 for k in (1, 2, 3))) / 3.0
+    T_err = temperature_error(row)
     n_coll = g("n_collisions")
     return {"T": T, "T_err": T_err, "T11": T11, "T11_err": g("T_ij_err_11"),
             "tau_c": g("tau_c"), "tau_c_err": g("tau_c") / math.sqrt(n_coll) if n_coll and n_coll > 0 else np.nan,

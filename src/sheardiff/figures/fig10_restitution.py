@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 
 from . import style
+from .data import temperature_error
 
 SETTINGS = {
     "name": "fig10_restitution",
@@ -47,7 +48,8 @@ def _g(row, name):
 def points(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per simulated (St, phi, e): the observables of the figure with their errors.
 
-    Anisotropies are ``T_ij/T``; errors: blocking errors of the run (``T_ij_err``), ``tau_c``
+    Anisotropies are ``T_ij/T``; errors: blocking errors of the run (``T_ij_err``; ``T_err``,
+    :func:`.data.temperature_error`), ``tau_c``
     by counting (``tau_c/sqrt(n_collisions)``), D from the MSD groups (``D_err``).
     """
     from sheardiff.theory import diffusion_pure_shear
@@ -55,7 +57,7 @@ def points(runs: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for _, r in runs.iterrows():
         T = _g(r, "T")
-        T_err = math.sqrt(sum(_g(r, f"T_ij_err_{k}{k}") ** 2 for k in (1, 2, 3))) / 3.0
+        T_err = temperature_error(r)
         row = {"St": _g(r, "St"), "phi": _g(r, "phi"), "e": _g(r, "e"), "N": int(_g(r, "N")),
                "phi_realised": _g(r, "phi_realised"), "T": T, "T_err": T_err,
                "state": str(r.get("state", "")), "key": str(r.get("key", ""))}
