@@ -34,8 +34,9 @@ __all__ = ["Simulation", "SimulationError", "Context", "RUN_OUTPUTS", "CHECKPOIN
 CHECKPOINT_EVERY_S = 300.0
 #: Steps per chunk or sample when the interval is unknown (no drag, no collision time yet). [-]
 UNKNOWN_INTERVAL_STEPS = 5
-#: Layout version of checkpoint files.
-CHECKPOINT_VERSION = 4
+#: Layout version of checkpoint files (5: 0.6.6, the neighbour list records its own strain horizon
+#: and cells; an older checkpoint then fails to unpickle and is reported unreadable).
+CHECKPOINT_VERSION = 5
 #: Samples of the averaging window between two evaluations of its stopping rules: the window
 #: ends at the first such boundary where they hold, and one kernel call serves them all. [-]
 STOP_CHECK_SAMPLES = 32
