@@ -19,18 +19,9 @@ import time
 
 import numpy as np
 
+from kernel_parts import _rebuild_of  # (this folder: the scripts run from it)
+
 DEFAULT_POINTS = ["5,0.15", "1,0.3", "10,0.3"]
-
-
-def _rebuild_of(engine):
-    """``engine._global_rebuild`` of this tree as ``f(p, nl, cfg, acc, t)`` (0.6.6 added the choice
-    of a new strain horizon as a sixth argument: True, as at a step start)."""
-    import inspect
-
-    f = engine._global_rebuild
-    if len(inspect.signature(f.py_func).parameters) > 5:
-        return lambda p, nl, cfg, acc, t: f(p, nl, cfg, acc, t, True)
-    return f
 
 
 def _timed(f, repeats, inner):

@@ -77,12 +77,17 @@ def time_point(St, phi, L, seed, steps, n_adv, repeats):
 
     nl = nlist.grow(nl0, 2 * nl0.nbr.shape[1])  # a copy with room: no overflow while re-listing
     relist_all = _relist_all()
-    window = (cfg.reach, cfg.list_strain) if hasattr(cfg, "reach") else ()
-    relist_all(nl, x, disp, strain, cfg.L, cfg.radius, cfg.n_cells, cand, *window)
+    # 0.6.6: the list's own cells and horizon (the adaptive horizon) and the swept criterion's window
+    if hasattr(nl, "horizon"):
+        R, cells = float(nl.radius[0]), int(nl.n_cells[0])
+        window = (cfg.reach, nlist.list_strain_of(float(nl.horizon[0]), cfg.gamma))
+    else:
+        R, cells, window = cfg.radius, cfg.n_cells, ()
+    relist_all(nl, x, disp, strain, cfg.L, R, cells, cand, *window)
     rl = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        relist_all(nl, x, disp, strain, cfg.L, cfg.radius, cfg.n_cells, cand, *window)
+        relist_all(nl, x, disp, strain, cfg.L, R, cells, cand, *window)
         rl.append((time.perf_counter() - t0) / N * 1e9)
     rl = np.array(rl)
     print(f"St {St:g} phi {phi:g}: N {N}  collisions {nc}  shell {ns}  shell/coll {ns / nc:.2f}  "

@@ -34,6 +34,11 @@ def _brute_rows(yhat, delta_b, L, reach, s_lo=0.0, s_hi=0.0):
     return rows
 
 
+def _window_end(geom):
+    """End of the criterion's strain window for a list of the fixed horizon (gamma = 1)."""
+    return nlist.list_strain_of(geom.s_max, 1.0)
+
+
 def _rows(nl):
     return [set(nl.nbr[i, : nl.nn[i]].tolist()) for i in range(len(nl.nn))]
 
@@ -72,7 +77,7 @@ def test_swept_criterion_never_misses_a_contact_and_lists_fewer_pairs(phi):
     delta_b = rng.random() * L
     iu, ju = np.triu_indices(len(y), 1)
     rho, _ = min_image_array(y[iu] - y[ju], delta_b, L)
-    listed = np.array([swept_dist2(*r, 0.0, geom.list_strain) for r in rho]) < geom.reach**2
+    listed = np.array([swept_dist2(*r, 0.0, _window_end(geom)) for r in rho]) < geom.reach**2
     in_sphere = np.sqrt((rho**2).sum(1)) < geom.radius
     assert np.all(in_sphere[listed])
     far = ~listed & in_sphere
@@ -80,7 +85,7 @@ def test_swept_criterion_never_misses_a_contact_and_lists_fewer_pairs(phi):
         Sr = rho[far].copy()
         Sr[:, 0] += s * rho[far, 1]
         assert np.linalg.norm(Sr, axis=1).min() - 2.0 * geom.delta_shell > 2.0
-    ratio = (math.pi + geom.list_strain) * sigma_min(geom.list_strain) ** 3 / math.pi
+    ratio = (math.pi + _window_end(geom)) * sigma_min(_window_end(geom)) ** 3 / math.pi
     assert listed.sum() / in_sphere.sum() == pytest.approx(ratio, rel=0.08)
 
 
@@ -111,7 +116,7 @@ def _fresh_list(seed, L=14.0, N=200, capacity=None):
     nl = nlist.empty_list(N, geom.n_cells, capacity)
     delta_b = rng.random() * L
     nl, n_over = nlist.rebuild(nl, x, np.zeros((N, 3)), 0.0, delta_b, L, geom.radius, geom.n_cells, geom.reach,
-                               geom.list_strain)
+                               _window_end(geom))
     return rng, geom, x, nl, delta_b, n_over
 
 
@@ -119,7 +124,7 @@ def _fresh_list(seed, L=14.0, N=200, capacity=None):
 def test_global_rebuild_lists_the_brute_force_neighbours(seed):
     rng, geom, x, nl, delta_b, n_over = _fresh_list(seed, capacity=2)
     assert n_over == 1  # capacity 2 cannot hold the rows: detected and grown
-    assert _rows(nl) == _brute_rows(nl.yhat, delta_b, 14.0, geom.reach, 0.0, geom.list_strain)
+    assert _rows(nl) == _brute_rows(nl.yhat, delta_b, 14.0, geom.reach, 0.0, _window_end(geom))
     np.testing.assert_allclose(nl.yhat, x)  # strain 0: the reference points are the positions
 
 
@@ -134,9 +139,9 @@ def test_global_rebuild_of_particles_in_cell_order_lists_the_brute_force_neighbo
     for delta_b in (0.0, rng.random() * L, L - 1e-13):
         nl = nlist.empty_list(len(x), geom.n_cells, 2)
         nl, n_over = nlist.rebuild(nl, x, np.zeros_like(x), 0.0, delta_b, L, geom.radius, geom.n_cells,
-                                   geom.reach, geom.list_strain)
+                                   geom.reach, _window_end(geom))
         assert n_over == 1
-        assert _rows(nl) == _brute_rows(nl.yhat, delta_b, L, geom.reach, 0.0, geom.list_strain)
+        assert _rows(nl) == _brute_rows(nl.yhat, delta_b, L, geom.reach, 0.0, _window_end(geom))
 
 
 #: Regression pins (labelled as such): the first 16 hex digits of the SHA-256 of the rows
@@ -207,7 +212,7 @@ def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(se
         else:
             x[i] = rng.random(3) * 3 * L - L  # any image
         nl, n_over = nlist.relist(nl, x, disp, i, s, L, geom.radius, geom.n_cells, cand, geom.reach,
-                                  geom.list_strain)
+                                  _window_end(geom))
         n_over_total += n_over
         np.testing.assert_array_equal(nl.pref[i], disp[i])
         y = x[i].copy()
@@ -218,7 +223,7 @@ def test_relisting_keeps_every_row_equal_to_brute_force_and_grows_on_overflow(se
     rows = _rows(nl)
     # pair (i, j) was decided when the later-listed of the two was listed
     decided = [{j for j in row if listed_at[j] <= listed_at[i]}
-               for i, row in enumerate(_brute_rows(nl.yhat, delta_b, L, geom.reach, listed_at, geom.list_strain))]
+               for i, row in enumerate(_brute_rows(nl.yhat, delta_b, L, geom.reach, listed_at, _window_end(geom)))]
     brute = [decided[i] | {j for j in range(N) if i in decided[j]} for i in range(N)]
     assert rows == brute
     assert all(i in rows[j] for i in range(N) for j in rows[i])
@@ -340,7 +345,7 @@ def test_neighbours_of_skips_only_empty_cells_and_keeps_the_scan_order(L, phi, s
     rng = np.random.default_rng(seed)
     geom = nlist.shell_geometry(L, phi, 1.0)
     nc, R = geom.n_cells, geom.radius
-    window = (geom.reach, 0.4 * geom.list_strain, geom.list_strain) if swept else (R, 0.0, 0.0)
+    window = (geom.reach, 0.4 * _window_end(geom), _window_end(geom)) if swept else (R, 0.0, 0.0)
     w = L / nc
     x = rng.random((400, 3)) * L
     # points on, just below and just above cell faces, and at the box faces
@@ -372,6 +377,16 @@ def test_a_horizon_fitted_to_whole_steps_is_a_multiple_of_the_step_and_never_lon
     geom = nlist.shell_geometry(48.0, 0.15, 1.0, 0.9)
     fitted = nlist.shell_geometry(48.0, 0.15, 1.0, 0.9, step_strain=0.125)
     assert fitted.s_max < geom.s_max and fitted.radius < geom.radius and fitted.delta_shell == geom.delta_shell
+    # the adaptive horizon's cap: S_MAX_ADAPTIVE in whole steps where its cells fit, shortened in small boxes
+    assert fitted.s_cap == pytest.approx(4 * 0.125 * m, rel=1e-12)
+    caps = []
+    for L, phi, width in ((9.6, 0.3, None), (9.0, 0.25, 0.05), (12.0, 0.05, 1.5), (48.0, 0.05, 1.5)):
+        g = nlist.shell_geometry(L, phi, 1.0, width, step_strain=0.125)
+        assert g.s_max <= g.s_cap <= nlist.S_MAX_ADAPTIVE * m
+        assert math.floor(L / nlist.horizon_radius(g.reach, g.s_cap, 1.0)) >= 3
+        assert g.radius == nlist.horizon_radius(g.reach, g.s_max, 1.0)
+        caps.append(g.s_cap)
+    assert min(caps) < nlist.S_MAX_ADAPTIVE and max(caps) == pytest.approx(nlist.S_MAX_ADAPTIVE * m)
 
 
 @pytest.mark.parametrize("integrator,St,phi,steps,steps_per_rebuild",

@@ -100,31 +100,29 @@ def pick_regime(ignited_ratio, ignited_T) -> tuple[str, int | None]:
 
 
 # --------------------------------------------------------------------------- simulations
+def number_of(row, name, default=np.nan) -> float:
+    """``row[name]`` of a store row as a float, ``default`` where missing or not a number."""
+    try:
+        return float(row.get(name, default))
+    except (TypeError, ValueError):
+        return default
+
+
 def temperature_error(row) -> float:
     """Standard error of a run's T from its store row: the blocking of the series ``T(t)``
     (``T_err``, since 0.6.6); for runs from before it the components' blocking errors as if they
     were independent, ``sqrt(sum_k T_ij_err_kk^2) / 3`` (too small by up to ``sqrt 3``: the
     components fluctuate together). [(gamma a)^2]"""
-    def g(name):
-        try:
-            return float(row.get(name, np.nan))
-        except (TypeError, ValueError):
-            return np.nan
-
-    T_err = g("T_err")
+    T_err = number_of(row, "T_err")
     if np.isfinite(T_err):
         return T_err
-    errs = [g(f"T_ij_err_{k}{k}") for k in (1, 2, 3)]
+    errs = [number_of(row, f"T_ij_err_{k}{k}") for k in (1, 2, 3)]
     return math.sqrt(sum(e * e for e in errs if np.isfinite(e))) / 3.0
 
 
 def _summary_errors(row) -> dict:
-    def g(name, default=np.nan):
-        v = row.get(name, default)
-        try:
-            return float(v)
-        except (TypeError, ValueError):
-            return default
+    def g(name):
+        return number_of(row, name)
 
     T = g("T")
     T11 = g("T_ij_11")

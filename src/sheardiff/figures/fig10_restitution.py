@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 
 from . import style
-from .data import temperature_error
+from .data import number_of as _g, temperature_error
 
 SETTINGS = {
     "name": "fig10_restitution",
@@ -36,13 +36,6 @@ ST_LINES = {10.0: "-", 5.0: "--"}
 
 def st_line(St: float):
     return ST_LINES.get(float(St), ":")
-
-
-def _g(row, name):
-    try:
-        return float(row.get(name, np.nan))
-    except (TypeError, ValueError):
-        return np.nan
 
 
 def points(runs: pd.DataFrame) -> pd.DataFrame:

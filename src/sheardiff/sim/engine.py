@@ -271,8 +271,8 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
                         tau_inv=0.0 if math.isinf(tau_p) else 1.0 / tau_p,
                         decay_half=1.0 if exact else kick_decay(0.5 * float(state.dt), tau_p), dt=float(state.dt),
                         radius=geom.radius, delta_shell=geom.delta_shell, s_max=geom.s_max,
-                        n_cells=geom.n_cells, reach=geom.reach, list_strain=geom.list_strain, s_cap=geom.s_cap,
-                        horizon_excursion=_nl.HORIZON_EXCURSION if gamma > 0.0 else 0.0,
+                        n_cells=geom.n_cells, reach=geom.reach, s_cap=geom.s_cap,
+                        horizon_excursion=_nl.HORIZON_EXCURSION,
                         max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
                         sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0,
                         tc_time=float(params.tc_time), exact_drag=exact)
@@ -305,12 +305,11 @@ def advance(state: State, params: SimParams, n_steps: int, event_log: dict | Non
     s = state.copy() if copy else state
     N = s.x.shape[0]
     cfg = kernel_config(s, params)
-    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells, cfg.reach, cfg.list_strain,
-                             cfg.s_cap)
+    geom = _nl.ShellGeometry(cfg.radius, cfg.delta_shell, cfg.s_max, cfg.n_cells, cfg.reach, cfg.s_cap)
     if s.perm is None:
         s.perm = np.arange(N, dtype=np.int64)
     if s.nlist is None or s.list_geometry != geom:
-        s.nlist = _nl.empty_list(N, max(cfg.n_cells, _nl.most_cells(cfg.L, cfg.reach)))
+        s.nlist = _nl.empty_list(N, _nl.most_cells(cfg.L, cfg.reach))  # (R >= reach at any horizon)
         s.list_geometry = geom
     perm = s.perm
     # the kernel works in its own (sorted) order; gather the public arrays into it

@@ -123,8 +123,10 @@ class ShellGeometry(NamedTuple):
     n_cells : cells per side of the frozen-frame cell list (side ``L/n >= R``). [-]
     reach : ``2a + 2 delta_shell`` with the roundoff margins: the swept distance below which a
         pair is listed. [a]
-    list_strain : the horizon of the criterion, ``s_max`` with its margin (0 without shear). [-]
     s_cap : longest adaptive horizon, fitted to whole steps; its cells fit the box. [-]
+
+    (The criterion's strain window of a list of horizon ``s`` ends at :func:`list_strain_of`;
+    ``radius`` is :func:`horizon_radius` of ``s_max``.)
     """
 
     radius: float
@@ -132,7 +134,6 @@ class ShellGeometry(NamedTuple):
     s_max: float
     n_cells: int
     reach: float
-    list_strain: float
     s_cap: float
 
 
@@ -271,9 +272,8 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
     if not delta > 0:
         raise ValueError(f"box L = {L} too small for a neighbour list (R = {R})")
     # reach and radius used for listing: with the roundoff margins of the module docstring
-    s_lim = s_max * (1.0 + 1e-9) if gamma > 0 else 0.0
     reach = 2.0 + 2.0 * (delta * (1.0 + 1e-9) + 1e-12)
-    R_list = reach / float(sigma_min(s_lim))
+    R_list = float(horizon_radius(reach, s_max, gamma))
     nc = int(math.floor(L / R_list))
     if nc < 3 or L / nc < R_list:
         raise ValueError(f"box L = {L} too small for three neighbour-list cells of side {R_list}")
@@ -282,9 +282,8 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
     if gamma > 0:
         s_cap = fitted_horizon(max(S_MAX_ADAPTIVE, s_max), step_strain)
         while s_cap > s_max and int(math.floor(L / horizon_radius(reach, s_cap, gamma))) < 3:
-            s_cap = max(s_max, fitted_horizon(0.8 * s_cap, step_strain) if step_strain else 0.8 * s_cap)
-    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc), float(reach), float(s_lim),
-                         float(s_cap))
+            s_cap = max(s_max, fitted_horizon(0.8 * s_cap, step_strain))
+    return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc), float(reach), float(s_cap))
 
 
 def most_cells(L: float, reach: float) -> int:

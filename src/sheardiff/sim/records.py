@@ -57,7 +57,7 @@ class KernelConfig(NamedTuple):
     L : box side. [a]; gamma : shear rate. [1/time]; e : restitution. [-]
     tau_inv : ``1/tau_p`` (0 = no drag). [1/time]; decay_half : ``exp(-dt/(2 tau_p))``. [-]
     dt : time step. [time]
-    radius, delta_shell, s_max, n_cells, reach, list_strain, s_cap : neighbour-list geometry
+    radius, delta_shell, s_max, n_cells, reach, s_cap : neighbour-list geometry
         (:class:`.nlist.ShellGeometry`: the fixed horizon ``s_max`` and its cells, the cap
         ``s_cap`` of the adaptive one).
     horizon_excursion : adaptive strain horizon, ``u t_h / delta_shell`` at a step start
@@ -83,7 +83,6 @@ class KernelConfig(NamedTuple):
     s_max: float
     n_cells: int
     reach: float
-    list_strain: float
     s_cap: float
     horizon_excursion: float
     max_events_per_particle: int
