@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from .params import ParameterError, SimParams
 
-__version__ = "0.6.6"
+__version__ = "0.6.7"
 
 
 def simulate(**kwargs):

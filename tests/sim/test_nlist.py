@@ -452,7 +452,8 @@ def _horizon_reference(u, gamma, dt, delta, excursion, s_cap):
 def test_the_adaptive_horizon_is_the_rms_speed_rule_fitted_to_whole_steps_or_fractions():
     """choose_horizon from the rms peculiar speed of the state (v - gamma x2 e1): the time in which
     it crosses HORIZON_EXCURSION shell widths, as k steps or 1/k step, capped; the fixed horizon
-    for excursion 0, none without shear."""
+    for excursion 0. Without shear the refresh time: that time itself in whole steps (at least one),
+    never (inf) at rest or for excursion 0."""
     rng = np.random.default_rng(4)
     gamma, dt, delta, c, s_cap = 1.0, 0.125, 0.5, 0.65, 0.5
     for u in (0.05, 0.3, 1.0, 2.5, 2.7, 3.0, 7.0, 14.5, 40.0):
@@ -466,7 +467,15 @@ def test_the_adaptive_horizon_is_the_rms_speed_rule_fitted_to_whole_steps_or_fra
         k = got / (1 + nlist.HORIZON_MARGIN) / (gamma * dt)
         assert got == s_cap or abs(k - round(k)) < 1e-9 or abs(1 / k - round(1 / k)) < 1e-9
     assert nlist.choose_horizon(x, v, gamma, dt, delta, 0.0, 0.08, s_cap) == 0.08
-    assert nlist.choose_horizon(x, v, 0.0, dt, delta, c, 0.08, s_cap) == np.inf
+    for u in (0.05, 0.3, 1.0, 3.0, 40.0):  # no shear: v = C
+        C = rng.normal(size=(500, 3))
+        C *= u / np.sqrt((C**2).sum(1).mean())
+        k = max(1, round(c * delta / (u * dt)))
+        assert nlist.choose_horizon(x, C, 0.0, dt, delta, c, 0.08, s_cap) == pytest.approx(
+            k * dt * (1 + nlist.HORIZON_MARGIN), rel=1e-12)
+        assert nlist.list_lifetime(nlist.choose_horizon(x, C, 0.0, dt, delta, c, 0.08, s_cap), 0.0) > k * dt
+    assert nlist.choose_horizon(x, C, 0.0, dt, delta, 0.0, 0.08, s_cap) == np.inf
+    assert nlist.choose_horizon(x, 0.0 * C, 0.0, dt, delta, c, 0.08, s_cap) == np.inf
     assert nlist.choose_horizon(x, np.zeros_like(v) + gamma * x[:, 1:2] * [1, 0, 0], gamma, dt, delta, c, 0.08,
                                 s_cap) == s_cap  # at rest in the shear flow: the cap
 
@@ -499,3 +508,37 @@ def test_the_adaptive_horizon_changes_no_collision_and_rebuilds_k_times_a_step_w
     for name in ("x", "v", "disp", "virial"):
         np.testing.assert_array_equal(getattr(split, name), getattr(one, name))
     assert split.n_rebuilds == one.n_rebuilds == a.n_rebuilds
+
+
+def test_without_kicks_or_shear_merged_steps_and_refreshed_lists_meet_the_same_collisions(monkeypatch):
+    """Equilibrium (no drag, no shear): the steps up to each list refresh are one drift, and the
+    lists are refreshed after the excursion rule's time. The collisions are those of one drift per
+    step (calls of one step each) and of lists never refreshed (excursion 0), at the same times to
+    roundoff; the refreshes replace most shell events; the call ends at its last step."""
+    p = SimParams(phi=0.3, L=16.0, shear_rate=0.0, tau_p=np.inf, T0=1.0, seed=3)
+    s0 = engine.init(p)
+    n_steps = 60
+    log = {"capacity": 200_000}
+    merged = engine.advance(s0, p, n_steps, event_log=log)
+    t, pairs = [log["t"]], [log["pairs"]]
+    s = s0
+    for _ in range(n_steps):  # one drift per step
+        one = {"capacity": 200_000}
+        s = engine.advance(s, p, 1, event_log=one)
+        t.append(one["t"])
+        pairs.append(one["pairs"])
+    monkeypatch.setattr(nlist, "HORIZON_EXCURSION", 0.0)
+    never = {"capacity": 200_000}
+    kept = engine.advance(s0, p, n_steps, event_log=never)
+    runs = [(log["t"], log["pairs"]), (np.concatenate(t[1:]), np.concatenate(pairs[1:])), (never["t"], never["pairs"])]
+    n = min(len(r[0]) for r in runs)
+    assert n > 5 * p.N
+    k = n // 4  # (dense: the roundoff of the predictions grows chaotically)
+    for tt, pp in runs[1:]:
+        np.testing.assert_array_equal(np.sort(pp[:k], axis=1), np.sort(runs[0][1][:k], axis=1))
+        np.testing.assert_allclose(tt[:k], runs[0][0][:k], rtol=0, atol=1e-9)
+    life = nlist.list_lifetime(float(merged.nlist.horizon[0]), 0.0)
+    assert p.dt < life < 8 * p.dt  # a few steps at phi 0.3, T 1
+    assert merged.n_rebuilds >= n_steps * p.dt / life - 1 and kept.n_rebuilds <= 2
+    assert merged.n_shell < 0.3 * kept.n_shell
+    assert merged.time == pytest.approx(s.time) == pytest.approx(n_steps * p.dt)

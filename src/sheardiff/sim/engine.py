@@ -32,6 +32,13 @@ physics). All steps of one ``advance`` call run inside one numba kernel, :func:`
             drift(h)                            # heap of contacts and shell events
         _close_step: wrap, half kick, [next step: half kick]
 
+Without kicks and shear (``tau_p = inf`` or exact flights, ``gamma = 0``: equilibrium, homogeneous
+cooling) nothing happens at a step boundary, and the list is refreshed after the time of the same
+rule in whole steps (:func:`.nlist.choose_horizon`): the steps up to the refresh (at most
+``MERGE_STEPS``, never past a snapshot or the end of the call) are then one drift, with one pass
+over the pairs instead of one per step. The trajectory is the same up to the roundoff of the
+predicted event times.
+
 Spatial sorting: at every global rebuild the particles are reordered in cell order (memory
 locality of the neighbour rows); the kernel's arrays carry the permutation ``perm`` and
 :func:`advance` returns ``x, v, disp`` in the original particle order (a gather/scatter of
@@ -53,7 +60,7 @@ from sheardiff.sim import seed as _seed
 from sheardiff.sim.box import le_offset, wrap_all, wrap_point
 from sheardiff.sim.collide import OVERLAP_TOL, drift, new_calendar
 from sheardiff.sim.drag import half_kick, kick_decay, kicked
-from sheardiff.sim.nlist import choose_horizon, horizon_radius, list_strain_of, rebuild, sort_order
+from sheardiff.sim.nlist import choose_horizon, horizon_radius, list_lifetime, list_strain_of, rebuild, sort_order
 from sheardiff.sim.records import Accumulators, EngineFlag, KernelConfig, Particles, Snapshots, new_log, new_snapshots
 from sheardiff.state import State
 
@@ -63,6 +70,9 @@ MAX_EVENTS_PER_PARTICLE = 1_000
 SORT = True
 #: Without shear: shell events per particle after which a step start re-sorts the particles. [-]
 RESORT_RELISTS = 20.0
+#: Longest run of steps drifted as one without kicks and shear (the list's refresh time sets it;
+#: this bounds it when nothing moves or the rule is off). [-]
+MERGE_STEPS = 64
 #: Melting of a lattice (no drag, no shear, T = 1): time step and steps per ``advance`` call. [1/gamma, -]
 MELT_DT = 0.1
 MELT_CHUNK = 10
@@ -203,15 +213,31 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
     cal = new_calendar(N)
     cand = np.empty(N, dtype=np.int64)
     capacity = snap.x.shape[0]
-    for s in range(n_steps):
+    # without kicks and shear nothing happens at a step boundary: the steps to the list's refresh are one drift
+    merge = cfg.decay_half == 1.0 and gamma == 0.0
+    s = 0
+    while s < n_steps:
         t = (step0 + s) * dt
         if s == 0:
             half_kick(p.x, p.v, gamma, cfg.decay_half)  # later steps get it from _close_step
+        m = 1  # steps in this drift
+        if merge:
+            if nl.valid[0] == 0 or nl.t_b[0] + list_lifetime(nl.horizon[0], gamma) - t < 0.5 * dt:
+                nl = _global_rebuild(p, nl, cfg, acc, t, True)
+            ahead = (nl.t_b[0] + list_lifetime(nl.horizon[0], gamma) - t) / dt + 0.5  # (inf: never refreshed)
+            m = int(ahead) if ahead < MERGE_STEPS else MERGE_STEPS
+            if m < 1:
+                m = 1
+            if m > n_steps - s:
+                m = n_steps - s
+            if snap.every > 0 and snap.n[0] < capacity and m > snap.every - s % snap.every:
+                m = snap.every - s % snap.every  # never past a snapshot
+        span = m * dt
         done = 0.0
         while True:
             tseg = t + done
-            rest = dt - done
-            horizon = nl.horizon[0] / gamma if gamma > 0.0 else np.inf  # (the list's own, nlist.choose_horizon)
+            rest = span - done
+            horizon = list_lifetime(nl.horizon[0], gamma)  # (the list's own, nlist.choose_horizon)
             left = nl.t_b[0] + horizon - tseg
             need = nl.valid[0] == 0
             if left < rest and left < 0.5 * horizon:
@@ -222,7 +248,7 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
             if need:
                 # a new horizon at a step start (or for a new list), the list's own within a step
                 nl = _global_rebuild(p, nl, cfg, acc, tseg, done == 0.0 or nl.valid[0] == 0)
-                horizon = nl.horizon[0] / gamma if gamma > 0.0 else np.inf
+                horizon = list_lifetime(nl.horizon[0], gamma)
                 left = horizon
             h = rest
             last = True
@@ -233,19 +259,20 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
             if flag != 0:
                 return flag, s, nl
             if last:
-                t_end = (step0 + s + 1) * dt
-                record = snap.every > 0 and (s + 1) % snap.every == 0 and snap.n[0] < capacity
+                t_end = (step0 + s + m) * dt
+                record = snap.every > 0 and (s + m) % snap.every == 0 and snap.n[0] < capacity
                 # wrap, closing half kick, and (unless a snapshot comes between) the next step's opening kick
                 _close_step(p.x, p.v, le_offset(gamma * t_end, cfg.L), cfg.L, gamma, cfg.decay_half,
-                            s + 1 < n_steps and not record)
+                            s + m < n_steps and not record)
                 if record:
                     _record(p, acc, snap)
-                    if s + 1 < n_steps:
+                    if s + m < n_steps:
                         half_kick(p.x, p.v, gamma, cfg.decay_half)
                 break
             wrap_all(p.x, p.v, le_offset(gamma * (tseg + h), cfg.L), cfg.L, gamma)
             done += h
             acc.n_subdrifts[0] += 1
+        s += m
     return 0, n_steps, nl
 
 

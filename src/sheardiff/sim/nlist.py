@@ -51,7 +51,9 @@ horizon (``NeighbourList.horizon``, with the cells ``radius``, ``n_cells`` sized
 a rebuild at a step start from the state (:func:`choose_horizon`: the time in which a particle of
 the rms peculiar speed crosses :data:`HORIZON_EXCURSION` shell widths, in whole steps or whole
 fractions of a step, at most ``s_cap``); with ``HORIZON_EXCURSION = 0`` it is the fixed ``s_max``
-(:func:`strain_horizon`) rounded down to whole steps (:func:`fitted_horizon`).
+(:func:`strain_horizon`) rounded down to whole steps (:func:`fitted_horizon`). Without shear the
+lists need no rebuild, but the same rule refreshes them after that time, in whole steps: a
+rebuild re-lists a particle far cheaper than its shell event would.
 
 Capacity. ``nbr`` has a fixed number of columns; a list that would overflow is reported
 (:data:`LIST_OVERFLOW`) before anything is written, the caller enlarges the record
@@ -153,7 +155,8 @@ class NeighbourList(NamedTuple):
     valid : 1 when the lists are complete for the current state, (1,). [-]
     n_relist : shell events since the last global rebuild, (1,). [-]
     horizon : strain horizon of this list, ``s_max`` of the criterion from ``t_b`` (chosen at the
-        rebuild, :func:`choose_horizon`; ``inf`` without shear), (1,). [-]
+        rebuild, :func:`choose_horizon`); without shear the time after which the list is
+        refreshed (``inf``: never), (1,). [-; time without shear]
     radius : bound ``R`` on a listed pair's frozen-frame separation at that horizon, (1,). [a]
     n_cells : cells per side of the frozen-frame cell list (side ``L/n >= radius``; ``head``
         holds room for the most cells any horizon can have), (1,). [-]
@@ -299,6 +302,13 @@ def list_strain_of(horizon, gamma):
 
 
 @njit(inline="always", **JIT_FLAGS)
+def list_lifetime(horizon, gamma):
+    """Time from a list's build to its end: the strain horizon over the shear rate, or without
+    shear the refresh time itself (:func:`choose_horizon`). [time]"""
+    return horizon / gamma if gamma > 0.0 else horizon
+
+
+@njit(inline="always", **JIT_FLAGS)
 def horizon_radius(reach, horizon, gamma):
     """Bound ``R = reach / sigma_min`` on a listed pair's frozen-frame separation (the cells'
     least side) for a list of strain horizon ``horizon``. [a]"""
@@ -307,28 +317,36 @@ def horizon_radius(reach, horizon, gamma):
 
 @njit(**JIT_FLAGS)
 def choose_horizon(x, v, gamma, dt, delta_shell, excursion, s_fixed, s_cap):
-    """Strain horizon of a list built now (:data:`HORIZON_EXCURSION`). [-]
+    """Strain horizon of a list built now (:data:`HORIZON_EXCURSION`); without shear its refresh
+    time. [-; time without shear]
 
     x, v : positions and velocities (N, 3), the peculiar velocity ``C = v - gamma x2 e1``. [a, a/time]
-    gamma : shear rate (0: no horizon, ``inf``). [1/time]; dt : time step. [time]
-    delta_shell : shell width. [a]; excursion : ``u t_h / delta_shell`` (0: ``s_fixed``). [-]
+    gamma : shear rate. [1/time]; dt : time step. [time]
+    delta_shell : shell width. [a]; excursion : ``u t_h / delta_shell`` (0: ``s_fixed``, and
+        ``inf`` without shear). [-]
     s_fixed : the fixed horizon (:func:`shell_geometry`'s ``s_max``). [-]
     s_cap : the longest horizon (``s_cap``). [-]
 
     ``s = gamma t_h`` becomes the nearest whole number of steps of strain ``gamma dt`` (at least
     one), or below one step the nearest whole fraction ``gamma dt / k``, times ``1 +
-    HORIZON_MARGIN``; at most ``s_cap``. A function of the state alone, so the trajectory does not
-    depend on how the steps are split into calls.
+    HORIZON_MARGIN``; at most ``s_cap``. Without shear nothing bounds a list's life, but the same
+    economics hold (a rebuild re-lists a particle for a fifth of a shell event's cost): the list is
+    refreshed after ``t_h`` itself, the nearest whole number of steps (at least one) times ``1 +
+    HORIZON_MARGIN``, ``inf`` when nothing moves (:func:`list_lifetime`). A function of the state
+    alone, so the trajectory does not depend on how the steps are split into calls.
     """
-    if not gamma > 0.0:
-        return np.inf
     if excursion == 0.0:
-        return s_fixed
+        return s_fixed if gamma > 0.0 else np.inf
     N = x.shape[0]
     u2 = 0.0
     for i in range(N):
         c1 = v[i, 0] - gamma * x[i, 1]
         u2 += c1 * c1 + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
+    if not gamma > 0.0:  # the refresh time, in whole steps
+        if not u2 > 0.0:
+            return np.inf
+        k = math.floor(excursion * delta_shell / (math.sqrt(u2 / N) * dt) + 0.5)
+        return (k if k > 1 else 1) * dt * (1.0 + HORIZON_MARGIN)
     if not u2 > 0.0:
         return s_cap
     s = excursion * delta_shell * gamma / math.sqrt(u2 / N)
