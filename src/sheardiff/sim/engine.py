@@ -58,6 +58,7 @@ from sheardiff.params import SimParams
 from sheardiff.sim import nlist as _nl
 from sheardiff.sim import seed as _seed
 from sheardiff.sim.box import le_offset, wrap_all, wrap_point
+from sheardiff.sim.cells import n_cells
 from sheardiff.sim.collide import OVERLAP_TOL, drift, new_calendar
 from sheardiff.sim.drag import half_kick, kick_decay, kicked
 from sheardiff.sim.nlist import choose_horizon, horizon_radius, list_lifetime, list_strain_of, rebuild, sort_order
@@ -138,7 +139,7 @@ def _global_rebuild(p, nl, cfg, acc, t, choose):
         nl.horizon[0] = choose_horizon(p.x, p.v, gamma, cfg.dt, cfg.delta_shell, cfg.horizon_excursion, cfg.s_max,
                                        cfg.s_cap)
         R = horizon_radius(cfg.reach, nl.horizon[0], gamma)
-        nc = int(math.floor(cfg.L / R))
+        nc = n_cells(cfg.L, R)  # (the rule of cells.pair_rows, which then finds the particles in cell order)
     else:
         R = nl.radius[0]
         nc = nl.n_cells[0]

@@ -73,7 +73,7 @@ from numba import njit
 
 from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import min_image
-from sheardiff.sim.cells import _bin, pair_rows, sigma_min, swept_dist2
+from sheardiff.sim.cells import _bin, n_cells, pair_rows, sigma_min, swept_dist2
 
 #: Shell radius bounds: ``delta_shell = clip(mean free path, SHELL_MIN, SHELL_MAX)``. [a]
 SHELL_MIN = 0.8
@@ -277,21 +277,22 @@ def shell_geometry(L: float, phi: float, gamma: float, delta: float | None = Non
     # reach and radius used for listing: with the roundoff margins of the module docstring
     reach = 2.0 + 2.0 * (delta * (1.0 + 1e-9) + 1e-12)
     R_list = float(horizon_radius(reach, s_max, gamma))
-    nc = int(math.floor(L / R_list))
-    if nc < 3 or L / nc < R_list:
+    nc = int(n_cells(L, R_list))  # (side >= R_list up to a relative roundoff of 1e-9, as in pair_rows)
+    if nc < 3:
         raise ValueError(f"box L = {L} too small for three neighbour-list cells of side {R_list}")
     # the adaptive horizon's cap: S_MAX_ADAPTIVE, shortened until its cells fit three times
     s_cap = s_max
     if gamma > 0:
         s_cap = fitted_horizon(max(S_MAX_ADAPTIVE, s_max), step_strain)
-        while s_cap > s_max and int(math.floor(L / horizon_radius(reach, s_cap, gamma))) < 3:
+        while s_cap > s_max and int(n_cells(L, horizon_radius(reach, s_cap, gamma))) < 3:
             s_cap = max(s_max, fitted_horizon(0.8 * s_cap, step_strain))
     return ShellGeometry(float(R_list), float(delta), float(s_max), int(nc), float(reach), float(s_cap))
 
 
 def most_cells(L: float, reach: float) -> int:
-    """Cells per side of the shortest horizon (``R = reach``): the room a list's ``head`` needs. [-]"""
-    return int(math.floor(L / reach))
+    """Cells per side of the shortest horizon (``R = reach``; :func:`.cells.n_cells`): the room a
+    list's ``head`` needs. [-]"""
+    return int(n_cells(L, reach))
 
 
 @njit(inline="always", **JIT_FLAGS)
