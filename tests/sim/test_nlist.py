@@ -476,6 +476,7 @@ def test_the_adaptive_horizon_is_the_rms_speed_rule_fitted_to_whole_steps_or_fra
         assert nlist.list_lifetime(nlist.choose_horizon(x, C, 0.0, dt, delta, c, 0.08, s_cap), 0.0) > k * dt
     assert nlist.choose_horizon(x, C, 0.0, dt, delta, 0.0, 0.08, s_cap) == np.inf
     assert nlist.choose_horizon(x, 0.0 * C, 0.0, dt, delta, c, 0.08, s_cap) == np.inf
+    assert nlist.choose_horizon(x, 1e-12 * C, 0.0, dt, delta, c, 0.08, s_cap) == np.inf  # nearly at rest
     assert nlist.choose_horizon(x, np.zeros_like(v) + gamma * x[:, 1:2] * [1, 0, 0], gamma, dt, delta, c, 0.08,
                                 s_cap) == s_cap  # at rest in the shear flow: the cap
 

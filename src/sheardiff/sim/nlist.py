@@ -344,9 +344,10 @@ def choose_horizon(x, v, gamma, dt, delta_shell, excursion, s_fixed, s_cap):
         c1 = v[i, 0] - gamma * x[i, 1]
         u2 += c1 * c1 + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
     if not gamma > 0.0:  # the refresh time, in whole steps
-        if not u2 > 0.0:
-            return np.inf
-        k = math.floor(excursion * delta_shell / (math.sqrt(u2 / N) * dt) + 0.5)
+        steps = excursion * delta_shell / (math.sqrt(u2 / N) * dt) if u2 > 0.0 else np.inf
+        if not steps < 1e9:
+            return np.inf  # (nearly at rest: never)
+        k = math.floor(steps + 0.5)
         return (k if k > 1 else 1) * dt * (1.0 + HORIZON_MARGIN)
     if not u2 > 0.0:
         return s_cap
