@@ -144,7 +144,7 @@ def test_a_theory_start_reaches_the_steady_state_of_a_cold_start_sooner():
     kw = dict(St=5.0, phi=0.2, L=12.0, collisions_per_particle=100.0, seed=1)
     cold = sheardiff.simulate(**kw).summary()
     warm = sheardiff.simulate(start="theory", **kw).summary()
-    err = np.hypot(cold["T_ij_err"][0][0], warm["T_ij_err"][0][0])
+    err = np.hypot(cold["T_err"], warm["T_err"])
     assert abs(warm["T"] - cold["T"]) < 4.0 * err + 0.02 * cold["T"]
     assert warm["t_steady"] < cold["t_steady"] - 2.0
     assert warm["window_start"] <= cold["window_start"]

@@ -69,8 +69,6 @@ from sheardiff.state import State
 MAX_EVENTS_PER_PARTICLE = 1_000
 #: Reorder the particles in cell order at every global rebuild (memory locality). [-]
 SORT = True
-#: Without shear: shell events per particle after which a step start re-sorts the particles. [-]
-RESORT_RELISTS = 20.0
 #: Longest run of steps drifted as one without kicks and shear (the list's refresh time sets it;
 #: this bounds it when nothing moves or the rule is off). [-]
 MERGE_STEPS = 64
@@ -154,6 +152,16 @@ def _global_rebuild(p, nl, cfg, acc, t, choose):
     return nl
 
 
+@njit(inline="always", **JIT_FLAGS)
+def _list_due(nl, gamma, t, rest):
+    """Whether the list is to be rebuilt at ``t`` before a drift of ``rest``: it is invalid, or
+    its end (:func:`.nlist.list_lifetime`) falls inside the drift with less than half its life
+    left (a rebuild now rather than a short drift cut at the end). [-]"""
+    life = list_lifetime(nl.horizon[0], gamma)
+    left = nl.t_b[0] + life - t
+    return nl.valid[0] == 0 or (left < rest and left < 0.5 * life)
+
+
 @njit(**JIT_FLAGS)
 def _close_step(x, v, delta_end, L, gamma, decay_half, prepare):
     """End a step and, with ``prepare``, begin the next, in one pass over the particles: wrap into
@@ -223,7 +231,7 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
             half_kick(p.x, p.v, gamma, cfg.decay_half)  # later steps get it from _close_step
         m = 1  # steps in this drift
         if merge:
-            if nl.valid[0] == 0 or nl.t_b[0] + list_lifetime(nl.horizon[0], gamma) - t < 0.5 * dt:
+            if _list_due(nl, gamma, t, dt):  # (a new list first: the drift then runs to its end)
                 nl = _global_rebuild(p, nl, cfg, acc, t, True)
             ahead = (nl.t_b[0] + list_lifetime(nl.horizon[0], gamma) - t) / dt + 0.5  # (inf: never refreshed)
             m = int(ahead) if ahead < MERGE_STEPS else MERGE_STEPS
@@ -238,19 +246,12 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
         while True:
             tseg = t + done
             rest = span - done
-            horizon = list_lifetime(nl.horizon[0], gamma)  # (the list's own, nlist.choose_horizon)
-            left = nl.t_b[0] + horizon - tseg
-            need = nl.valid[0] == 0
-            if left < rest and left < 0.5 * horizon:
-                need = True  # the horizon is near: rebuild now rather than cut a short drift
-            if (done == 0.0 and cfg.resort_relists > 0.0
-                    and nl.n_relist[0] > cfg.resort_relists * N):
-                need = True
-            if need:
+            if _list_due(nl, gamma, tseg, rest):
                 # a new horizon at a step start (or for a new list), the list's own within a step
                 nl = _global_rebuild(p, nl, cfg, acc, tseg, done == 0.0 or nl.valid[0] == 0)
-                horizon = list_lifetime(nl.horizon[0], gamma)
-                left = horizon
+                left = list_lifetime(nl.horizon[0], gamma)
+            else:
+                left = nl.t_b[0] + list_lifetime(nl.horizon[0], gamma) - tseg
             h = rest
             last = True
             if left < rest:
@@ -302,7 +303,7 @@ def kernel_config(state: State, params: SimParams) -> KernelConfig:
                         n_cells=geom.n_cells, reach=geom.reach, s_cap=geom.s_cap,
                         horizon_excursion=_nl.HORIZON_EXCURSION,
                         max_events_per_particle=MAX_EVENTS_PER_PARTICLE,
-                        sort=SORT, resort_relists=RESORT_RELISTS if gamma == 0.0 else 0.0,
+                        sort=SORT,
                         tc_time=float(params.tc_time), exact_drag=exact)
 
 

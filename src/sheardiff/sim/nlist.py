@@ -336,28 +336,29 @@ def choose_horizon(x, v, gamma, dt, delta_shell, excursion, s_fixed, s_cap):
     HORIZON_MARGIN``, ``inf`` when nothing moves (:func:`list_lifetime`). A function of the state
     alone, so the trajectory does not depend on how the steps are split into calls.
     """
+    shear = gamma > 0.0
     if excursion == 0.0:
-        return s_fixed if gamma > 0.0 else np.inf
+        return s_fixed if shear else np.inf
+    longest = s_cap if shear else np.inf
     N = x.shape[0]
     u2 = 0.0
     for i in range(N):
         c1 = v[i, 0] - gamma * x[i, 1]
         u2 += c1 * c1 + v[i, 1] * v[i, 1] + v[i, 2] * v[i, 2]
-    if not gamma > 0.0:  # the refresh time, in whole steps
-        steps = excursion * delta_shell / (math.sqrt(u2 / N) * dt) if u2 > 0.0 else np.inf
-        if not steps < 1e9:
-            return np.inf  # (nearly at rest: never)
-        k = math.floor(steps + 0.5)
-        return (k if k > 1 else 1) * dt * (1.0 + HORIZON_MARGIN)
     if not u2 > 0.0:
-        return s_cap
-    s = excursion * delta_shell * gamma / math.sqrt(u2 / N)
-    ss = gamma * dt
-    if s >= ss:
-        s = math.floor(s / ss + 0.5) * ss
+        return longest
+    t = excursion * delta_shell / math.sqrt(u2 / N)  # t_h
+    if not t < 1e9 * dt:
+        return longest  # (nearly at rest)
+    if t >= dt or not shear:
+        k = math.floor(t / dt + 0.5)
+        t = (k if k > 1 else 1) * dt
     else:
-        s = ss / math.floor(ss / s + 0.5)
-    s *= 1.0 + HORIZON_MARGIN
+        t = dt / math.floor(dt / t + 0.5)
+    t *= 1.0 + HORIZON_MARGIN
+    if not shear:
+        return t
+    s = gamma * t
     return s if s < s_cap else s_cap
 
 

@@ -64,8 +64,6 @@ class KernelConfig(NamedTuple):
         (:func:`.nlist.choose_horizon`; 0 = the fixed ``s_max``). [-]
     max_events_per_particle : runaway guard, events per particle in one drift. [-]
     sort : spatially sort the particles at every global rebuild. [-]
-    resort_relists : with no shear, force a global rebuild (and sort) at a step start after this
-        many shell events per particle (0 = never). [-]
     tc_time : TC model's contact duration: a collision of a pair one of whose particles collided
         less than ``tc_time`` before is elastic (0 = off; :func:`.collide.tc_restitution`). [time]
     exact_drag : the particles fly on the exact solutions under drag in shear between events
@@ -87,7 +85,6 @@ class KernelConfig(NamedTuple):
     horizon_excursion: float
     max_events_per_particle: int
     sort: bool
-    resort_relists: float
     tc_time: float
     exact_drag: bool
 
