@@ -9,8 +9,12 @@ process (``PYTHONPATH=<tree>/src``), the trees alternating ``--rounds`` times. P
 and tree: CPU milliseconds per simulated time unit and microseconds per collision, and the
 collisions, so that a change that moves the trajectory shows.
 
+With ``--integrator exact`` the
+timed window runs exact flights at their own dt from the same (split-warmed) state.
+
 Usage: python benchmarks/kernel_ab.py --trees OLD_TREE NEW_TREE [--cases 10:0.3:48:2 10:0.15
        5:0.15:48:10 1:0.05:48:40 10:0.15:96:1] [--warm 40] [--window 5] [--repeat 3] [--rounds 2]
+       [--integrator split|exact]
 """
 from __future__ import annotations
 
@@ -27,7 +31,7 @@ _CHILD = r"""
 import json, math, os, pickle, sys, time
 from sheardiff.params import SimParams
 from sheardiff.sim import engine
-St, phi, L, warm, window, repeat, path = sys.argv[1:8]
+St, phi, L, warm, window, repeat, path, integrator = sys.argv[1:9]
 St, phi, L, warm, window, repeat = float(St), float(phi), float(L), float(warm), float(window), int(repeat)
 p = SimParams(phi=phi, St=St, L=L, seed=0)
 if os.path.exists(path):
@@ -38,6 +42,9 @@ else:
     s.perm = None
     s.list_geometry = None
     pickle.dump(s, open(path, "wb"))
+if integrator != "split":  # the same warmed state, run on with the other integrator at its own dt
+    p = SimParams(phi=phi, St=St, L=L, seed=0, integrator=integrator)
+    s = engine.restep(s, p.dt)
 n = max(1, int(round(window / p.dt)))
 engine.advance(s, p, 1)  # compile or load the kernels, untimed
 best = math.inf
@@ -57,7 +64,7 @@ def _run(tree, case, args, state_dir):
     path = os.path.join(state_dir, f"state_{St}_{phi}_{L}_{args.warm}.pkl")
     env = dict(os.environ, PYTHONPATH=os.path.join(os.path.abspath(tree), "src"))
     out = subprocess.run([sys.executable, "-c", _CHILD, St, phi, L, str(args.warm), window,
-                          str(args.repeat), path], env=env, capture_output=True, text=True)
+                          str(args.repeat), path, args.integrator], env=env, capture_output=True, text=True)
     if out.returncode != 0:
         raise SystemExit(f"{tree}, {case}: the child failed:\n{out.stderr[-2000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
@@ -72,6 +79,8 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--state-dir", default=None)
+    ap.add_argument("--integrator", default="split", choices=("split", "exact"),
+                    help="integrator of the timed window (the warm-up is always split)")
     args = ap.parse_args()
     state_dir = args.state_dir or tempfile.mkdtemp(prefix="kernel_ab_")
     os.makedirs(state_dir, exist_ok=True)

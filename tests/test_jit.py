@@ -46,3 +46,30 @@ def test_a_renamed_file_changes_the_digest_and_an_unwritable_tree_raises_nothing
     (tmp_path / "sim" / "engine.py").rename(tmp_path / "sim" / "engine2.py")
     assert _jit.source_digest(tmp_path) != d0
     assert not _jit.drop_stale_caches(tmp_path / "does-not-exist")  # nothing to hash or write: no error
+
+
+def test_a_kernel_counts_as_compiled_in_process_or_with_an_index_on_disk(tmp_path):
+    from types import SimpleNamespace
+
+    index = tmp_path / "engine.run_steps-1.py311.nbi"
+
+    def dispatcher(signatures):
+        return SimpleNamespace(signatures=signatures,
+                               _cache=SimpleNamespace(_cache_file=SimpleNamespace(_index_path=str(index))))
+
+    assert not _jit.is_compiled(dispatcher([]))  # cold: the next call compiles
+    index.write_bytes(b"index")
+    assert _jit.is_compiled(dispatcher([]))  # an earlier process cached it
+    index.unlink()
+    assert _jit.is_compiled(dispatcher(["(float64,)"]))  # compiled in this process
+    assert _jit.is_compiled(SimpleNamespace(signatures=[]))  # a numba whose cache layout is unknown: no notice
+    assert _jit.is_compiled(lambda: None)  # NUMBA_DISABLE_JIT=1: njit gives the plain function
+
+
+def test_the_engine_kernel_is_known_compiled_after_a_run():
+    from sheardiff.params import SimParams
+    from sheardiff.sim import engine
+
+    p = SimParams(phi=0.1, St=5.0, L=12.0, seed=0)
+    engine.advance(engine.init(p), p, 1)
+    assert engine.kernels_compiled() and engine.run_steps.signatures

@@ -188,3 +188,17 @@ def test_a_samplers_error_in_the_second_thread_is_raised_by_the_run(monkeypatch)
     with pytest.raises(ValueError, match="third batch"):
         Simulation(spec, samplers).run(analysis_thread=True)
     assert len(calls) == 3
+
+
+def test_the_progress_bar_says_so_while_the_kernels_compile(monkeypatch):
+    """A cold numba cache costs about a minute before the first collision: the bar names it."""
+    from sheardiff import simulation
+    from sheardiff.sim import engine
+
+    for compiled, desc in ((False, "compiling the kernels (once)"), (True, "transient")):
+        monkeypatch.setattr(engine, "kernels_compiled", lambda c=compiled: c)
+        bar = simulation._Progress(True, 10.0)
+        try:
+            assert bar.bar.desc == desc
+        finally:
+            bar.close()

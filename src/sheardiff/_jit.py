@@ -73,4 +73,19 @@ def drop_stale_caches(root: Path) -> bool:
         return False
 
 
+def is_compiled(dispatcher) -> bool:
+    """Whether ``dispatcher`` (an ``@njit`` kernel) will start without compiling: it has a version
+    in this process, or numba's on-disk cache holds an index for it (written by an earlier
+    process; a cold cache means a compile of the engine of about a minute on one core). A plain
+    function (``NUMBA_DISABLE_JIT=1``) and a numba whose cache layout this does not know count as
+    compiled (no notice rather than a wrong one)."""
+    signatures = getattr(dispatcher, "signatures", None)
+    if signatures is None or signatures:  # NUMBA_DISABLE_JIT (a plain function), or compiled here
+        return True
+    try:
+        return Path(dispatcher._cache._cache_file._index_path).exists()
+    except AttributeError:
+        return True
+
+
 drop_stale_caches(Path(__file__).resolve().parent)

@@ -123,7 +123,11 @@ class _Progress:
         if enabled:
             from tqdm.auto import tqdm
 
-            self.bar = tqdm(total=float(total), file=sys.stderr, unit="coll/particle", desc="transient",
+            # the first run after an install or an edit compiles the kernels (no progress meanwhile)
+            from .sim import engine
+
+            desc = "transient" if engine.kernels_compiled() else "compiling the kernels (once)"
+            self.bar = tqdm(total=float(total), file=sys.stderr, unit="coll/particle", desc=desc,
                             bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.0f}/{total:.0f} {unit} "
                                        "[{elapsed}<{remaining}]{postfix}", dynamic_ncols=True, leave=True)
 

@@ -223,3 +223,15 @@ def test_default_sweep_runs_checkpoint_inside_the_store_and_clean_up(tmp_path):
     assert report.n_complete == 1 and report.n_failed == 0
     ckpt_dir = tmp_path / "store" / "checkpoints"
     assert ckpt_dir.is_dir() and list(ckpt_dir.iterdir()) == []
+
+
+def test_a_sweep_with_its_own_task_body_or_client_is_not_warmed(tmp_path, thread_client, monkeypatch):
+    """The kernels' warm-up (runner.compile_kernels_once) is for the sweep's own LocalCluster and
+    the default task body only; it is reported as ``compile_s``."""
+    from sheardiff.sweep import runner
+
+    seen = []
+    monkeypatch.setattr(runner, "compile_kernels_once", lambda inputs, progress=True: seen.append(inputs) or 1.0)
+    pts = grid_points([5.0], [0.15], **TINY)
+    rep = run_sweep(pts, tmp_path / "s", client=thread_client, run_fn=synth.synthetic_run, progress=False)
+    assert rep.n_complete == 1 and seen == [] and rep.summary()["compile_s"] == 0.0

@@ -65,7 +65,7 @@ def command(quick, store_path, scheduler, workers, dt_rule, integrator, start, o
                            "points": report.n_points, "skipped": report.n_skipped, "complete": report.n_complete,
                            "failed": report.n_failed, "figures": len(out["figures"]),
                            "report": str(out["report"]), "sweep_s": round(t_sweep, 1),
-                           "total_s": round(time.perf_counter() - t0, 1)}))
+                           "compile_s": round(report.compile_s, 1), "total_s": round(time.perf_counter() - t0, 1)}))
     for key, err in report.failures.items():
         click.echo(f"failed {key}: {err.strip().splitlines()[-1] if err.strip() else err}", err=True)
     if report.n_failed:

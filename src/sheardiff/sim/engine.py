@@ -53,7 +53,7 @@ from dataclasses import replace
 import numpy as np
 from numba import njit
 
-from sheardiff._jit import JIT_FLAGS
+from sheardiff._jit import JIT_FLAGS, is_compiled
 from sheardiff.params import SimParams
 from sheardiff.sim import nlist as _nl
 from sheardiff.sim import seed as _seed
@@ -283,6 +283,13 @@ _FLAG_TEXT = {
     EngineFlag.RUNAWAY: (f"runaway number of collisions in one step (more than {MAX_EVENTS_PER_PARTICLE} per "
                          "particle: inelastic collapse; raise tc_time, the TC model's contact duration)"),
 }
+
+
+def kernels_compiled() -> bool:
+    """Whether the engine's kernel (:func:`run_steps`, with everything compiled into it) is
+    compiled in this process or cached on disk; ``False``: the next run compiles it first (about
+    a minute on one core after an install or an edit of the kernel sources, :mod:`sheardiff._jit`)."""
+    return is_compiled(run_steps)
 
 
 def _flag_message(flag: int) -> str:

@@ -43,6 +43,12 @@ from .cost import order_by_cost
 #: Seconds to wait for a Dask scheduler to answer before giving up. [s]
 DEFAULT_CONNECT_TIMEOUT_S = 5.0
 
+#: The warm-up run that compiles the kernels before a LocalCluster starts
+#: (:func:`compile_kernels_once`): a small box, a short window, a cap on its time.
+WARM_UP_INPUTS = {"St": 5.0, "phi": 0.15, "L": 16.0, "collisions_per_particle": 20.0, "max_time": 100.0,
+                  "seed": 0}
+#: Inputs of the sweep's first point that the warm-up takes over (they choose the code paths).
+WARM_UP_KEEPS = ("integrator", "dt_rule", "start", "e")
 #: Folder of a store that holds the checkpoints of runs in flight.
 CHECKPOINT_DIR = "checkpoints"
 #: Environment of LocalCluster worker processes: one compute thread per process.
@@ -103,6 +109,8 @@ class SweepReport:
     submitted : store keys in the order they were submitted (longest predicted first). [-]
     failures : key -> error text of this sweep's failed tasks. [-]
     wall_time_s : wall-clock time of the sweep. [s]
+    compile_s : of it, the kernels' compile before a LocalCluster started (0 with warm caches,
+        :func:`compile_kernels_once`). [s]
     """
 
     n_points: int = 0
@@ -116,12 +124,14 @@ class SweepReport:
     submitted: list = field(default_factory=list)
     failures: dict = field(default_factory=dict)
     wall_time_s: float = 0.0
+    compile_s: float = 0.0
 
     def summary(self) -> dict:
         """The counts as the CLI prints them (``points``, ``skipped``, ``submitted``, ...)."""
         return {"points": self.n_points, "skipped": self.n_skipped, "submitted": self.n_submitted,
                 "complete": self.n_complete, "failed": self.n_failed, "elsewhere": self.n_elsewhere,
-                "in_progress": self.n_in_progress, "wall_time_s": round(self.wall_time_s, 2)}
+                "in_progress": self.n_in_progress, "wall_time_s": round(self.wall_time_s, 2),
+                "compile_s": round(self.compile_s, 2)}
 
 
 def default_workers() -> int:
@@ -172,6 +182,40 @@ def connect(scheduler: str | None = None, workers: int | None = None,
     finally:
         client.close()
         cluster.close()
+
+
+def compile_kernels_once(inputs: dict, *, progress: bool = True) -> float:
+    """Compile the kernels once, in this process, before a LocalCluster's workers start; returns
+    the seconds it took (0 when they are compiled or cached already, :func:`.engine.kernels_compiled`).
+
+    A cold numba cache (the first sweep after an install or an edit of the kernel sources) would
+    otherwise be compiled by every worker at once, each for about a minute on its core, inside the
+    wall time of its first run (the report's cost of the runs). Here one small run of the first
+    point's integrator, time-step rule, start and restitution (:data:`WARM_UP_INPUTS`, a box of
+    ``L = 16``) compiles and caches them, and the workers load them. A warm-up that fails is only
+    warned about: the workers then compile as before.
+    """
+    from sheardiff.sim import engine
+
+    if engine.kernels_compiled():
+        return 0.0
+    import sys
+    import warnings
+
+    from sheardiff.api import simulate
+
+    if progress:
+        print("compiling the kernels once for the workers (the first sweep after an install or an edit; "
+              "about a minute)", file=sys.stderr, flush=True)
+    small = dict(WARM_UP_INPUTS)
+    small.update({k: inputs[k] for k in WARM_UP_KEEPS if k in inputs})
+    t0 = time.perf_counter()
+    try:
+        simulate(**small)
+    except Exception as exc:  # an optimisation only: the sweep goes on and its workers compile
+        warnings.warn(f"the kernels' warm-up run failed ({type(exc).__name__}: {exc}); the workers compile them",
+                      RuntimeWarning, stacklevel=2)
+    return time.perf_counter() - t0
 
 
 def plan(points, store) -> tuple[list[tuple[str, dict]], list[str], list[str]]:
@@ -248,6 +292,8 @@ def run_sweep(points, store, *, scheduler: str | None = None, workers: int | Non
         report.wall_time_s = time.perf_counter() - t0
         return report
 
+    if client is None and scheduler is None and run_fn is None:
+        report.compile_s = compile_kernels_once(todo[0][1], progress=progress)
     claims = Claims(store, timeout_s=claim_timeout_s)
     ctx = contextlib.nullcontext(client) if client is not None else connect(scheduler, workers, connect_timeout_s)
     with ctx as cl, claims:
