@@ -108,7 +108,8 @@ def command(St, phi, seeds, first_seed, e, L, start, collisions_per_particle, ma
     not stop the others. Several sweeps may share a store: each point is claimed, and a point
     claimed by a live sweep is not computed twice. Prints one JSON line: points, skipped,
     submitted, complete, failed, elsewhere (finished by another sweep meanwhile), in_progress
-    (left to another sweep), wall_time_s. Exit 1 if a run failed, 2 on bad input, an unusable
+    (left to another sweep), wall_time_s, compile_s (of it, the kernels' compile before the workers
+    of its own LocalCluster started: 0 with warm caches). Exit 1 if a run failed, 2 on bad input, an unusable
     store or an unreachable scheduler.
     """
     from sheardiff.sweep import grid_points, parse_values, run_sweep
