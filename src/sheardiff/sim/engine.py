@@ -112,8 +112,12 @@ def _gather(src, perm):
     """``src[perm]`` for (N,) or (N, k) ``src`` (the kernel's sorted order from the public one):
     numpy's fancy indexing of rows costs 17 us at N = 1320, this 3 us; the same values."""
     out = np.empty_like(src)
+    a = src.reshape(src.shape[0], -1)  # rows of one element for (N,): element loops, no row
+    b = out.reshape(out.shape[0], -1)  # assignment (whose broadcast checks cost seconds of compile)
     for i in range(perm.shape[0]):
-        out[i] = src[perm[i]]
+        j = perm[i]
+        for d in range(a.shape[1]):
+            b[i, d] = a[j, d]
     return out
 
 
@@ -121,8 +125,12 @@ def _gather(src, perm):
 def _scatter(src, perm):
     """``out[perm] = src`` (back to the public order from the kernel's); the same values."""
     out = np.empty_like(src)
+    a = src.reshape(src.shape[0], -1)  # (as in _gather)
+    b = out.reshape(out.shape[0], -1)
     for i in range(perm.shape[0]):
-        out[perm[i]] = src[i]
+        j = perm[i]
+        for d in range(a.shape[1]):
+            b[j, d] = a[i, d]
     return out
 
 
@@ -196,7 +204,9 @@ def _record(p, acc, snap):
             snap.disp[k, i, d] = p.disp[r, d]
         snap.collisions[k, i] = p.collisions[r]
     snap.n_collisions[k] = acc.n_collisions[0]
-    snap.virial[k, :, :] = acc.virial
+    for a in range(3):
+        for b in range(3):
+            snap.virial[k, a, b] = acc.virial[a, b]
     snap.energy_loss[k] = acc.energy_loss[0]
     snap.n_tc_elastic[k] = acc.n_tc_elastic[0]
     snap.n_encounters[k] = acc.n_encounters[0]
