@@ -242,7 +242,8 @@ def run_steps(p, nl, cfg, acc, log, snap, step0, n_steps):
         m = 1  # steps in this drift
         if merge:
             if _list_due(nl, gamma, t, dt):  # (a new list first: the drift then runs to its end)
-                nl = _global_rebuild(p, nl, cfg, acc, t, True)
+                nl = _global_rebuild(p, nl, cfg, acc, t, merge)  # (merge is True here; a literal
+                # True would make numba compile the rebuild a second time, for Literal[bool])
             ahead = (nl.t_b[0] + list_lifetime(nl.horizon[0], gamma) - t) / dt + 0.5  # (inf: never refreshed)
             m = int(ahead) if ahead < MERGE_STEPS else MERGE_STEPS
             if m < 1:
