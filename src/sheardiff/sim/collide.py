@@ -374,7 +374,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 if t < ct[b]:
                     ct[b] = t
                     partner[b] = a
-    n_heap = 0  # the heap holds only the particles with an event in this drift
+    n_heap = np.int64(0)  # the heap holds only the particles with an event in this drift (an int64
+    # from the start: a literal 0 made numba compile calendar_heapify for Literal[int](0) as well)
     for a in range(N):
         if ct[a] < h:
             b = partner[a]
