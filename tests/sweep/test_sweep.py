@@ -225,13 +225,22 @@ def test_default_sweep_runs_checkpoint_inside_the_store_and_clean_up(tmp_path):
     assert ckpt_dir.is_dir() and list(ckpt_dir.iterdir()) == []
 
 
-def test_a_sweep_with_its_own_task_body_or_client_is_not_warmed(tmp_path, thread_client, monkeypatch):
+def test_only_a_sweep_on_its_own_cluster_with_the_default_task_body_is_warmed(tmp_path, thread_client, monkeypatch):
     """The kernels' warm-up (runner.compile_kernels_once) is for the sweep's own LocalCluster and
-    the default task body only; it is reported as ``compile_s``."""
+    the default task body only; it is reported as ``compile_s``. Each condition apart: a given
+    client, a task body of the caller's, and neither (``connect`` stands in for the LocalCluster)."""
+    import contextlib
+
     from sheardiff.sweep import runner
 
     seen = []
     monkeypatch.setattr(runner, "compile_kernels_once", lambda inputs, progress=True: seen.append(inputs) or 1.0)
     pts = grid_points([5.0], [0.15], **TINY)
-    rep = run_sweep(pts, tmp_path / "s", client=thread_client, run_fn=synth.synthetic_run, progress=False)
+    rep = run_sweep(pts, tmp_path / "client", client=thread_client, progress=False)  # the default task body
     assert rep.n_complete == 1 and seen == [] and rep.summary()["compile_s"] == 0.0
+    monkeypatch.setattr(runner, "connect", lambda *a, **k: contextlib.nullcontext(thread_client))
+    rep = run_sweep(pts, tmp_path / "own_body", run_fn=synth.synthetic_run, progress=False)
+    assert rep.n_complete == 1 and seen == [] and rep.compile_s == 0.0
+    rep = run_sweep(pts, tmp_path / "own_cluster", progress=False)
+    assert rep.n_complete == 1 and rep.compile_s == 1.0 and rep.summary()["compile_s"] == 1.0
+    assert len(seen) == 1 and seen[0]["St"] == 5.0 and seen[0]["phi"] == 0.15  # the first point's inputs

@@ -30,7 +30,9 @@ import contextlib
 import inspect
 import logging
 import os
+import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 
 from sheardiff.errors import SchedulerError
@@ -199,9 +201,6 @@ def compile_kernels_once(inputs: dict, *, progress: bool = True) -> float:
 
     if engine.kernels_compiled():
         return 0.0
-    import sys
-    import warnings
-
     from sheardiff.api import simulate
 
     if progress:
