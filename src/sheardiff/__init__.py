@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from .params import ParameterError, SimParams
 
-__version__ = "0.6.8"
+__version__ = "0.6.9"
 
 
 def simulate(**kwargs):

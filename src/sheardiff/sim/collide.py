@@ -32,6 +32,7 @@ from sheardiff._jit import JIT_FLAGS
 from sheardiff.sim.box import le_offset as le_offset_at
 from sheardiff.sim.box import min_image
 from sheardiff.sim import flight as _flight
+from sheardiff.sim.prefetch import prefetch_row
 from sheardiff.sim.nlist import (LIST_OK, attach, capacity_needed, excursion_of, grow, list_strain_of, relist_into,
                                   shell_root)
 from sheardiff.sim.records import FLAG_OVERLAP, FLAG_RUNAWAY
@@ -293,7 +294,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
 
     Cost: one pass over the neighbour rows at the start (every pair once), one re-prediction
     (a pass over one row) and O(log N) heap work per event, one pass over the particles at the
-    end. Positions are left unwrapped; returns ``(flag, nl)``.
+    end. While an event is processed, the rows of the particle of the likely next event (the
+    earliest child of the calendar's root) are prefetched (:mod:`.prefetch`). Positions are left unwrapped; returns ``(flag, nl)``.
     """
     # records unpacked once (every use of a record field in compiled code is an atomic
     # reference-count update; see .nlist)
@@ -422,6 +424,30 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                     break
                 b = partner[a]
                 u0 = a
+                if n_heap > 1:
+                    # the likely next event is the earliest child of the root: its particle's rows
+                    # start loading now, under this event's work (.prefetch; no value changes)
+                    c_end = 5 if n_heap > 5 else n_heap
+                    c_min = 1
+                    tb = hkey[1]
+                    for cc in range(2, c_end):
+                        if hkey[cc] < tb:
+                            tb = hkey[cc]
+                            c_min = cc
+                    nx = heap[c_min]
+                    prefetch_row(x, nx)
+                    prefetch_row(v, nx)
+                    prefetch_row(tl, nx)
+                    prefetch_row(disp, nx)
+                    prefetch_row(pref, nx)
+                    prefetch_row(q, nx)
+                    prefetch_row(count, nx)
+                    prefetch_row(partner, nx)
+                    prefetch_row(pcount, nx)
+                    prefetch_row(pos, nx)
+                    prefetch_row(nn, nx)
+                    prefetch_row(nbr, nx)
+                    prefetch_row(ct, nx)
                 if b == SHELL_EVENT:
                     hf = t - tl[a]
                     if hf > 0.0:
