@@ -295,7 +295,8 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
     Cost: one pass over the neighbour rows at the start (every pair once), one re-prediction
     (a pass over one row) and O(log N) heap work per event, one pass over the particles at the
     end. While an event is processed, the rows of the particle of the likely next event (the
-    earliest child of the calendar's root) are prefetched (:mod:`.prefetch`). Positions are left unwrapped; returns ``(flag, nl)``.
+    earliest child of the calendar's root) are prefetched (:mod:`.prefetch`). Positions are left
+    unwrapped; returns ``(flag, nl)``.
     """
     # records unpacked once (every use of a record field in compiled code is an atomic
     # reference-count update; see .nlist)
@@ -427,14 +428,14 @@ def drift(p, nl, cfg, acc, log, h, t_abs0, t_mid, cal, cand):
                 if n_heap > 1:
                     # the likely next event is the earliest child of the root: its particle's rows
                     # start loading now, under this event's work (.prefetch; no value changes)
-                    c_end = 5 if n_heap > 5 else n_heap
-                    c_min = 1
-                    tb = hkey[1]
-                    for cc in range(2, c_end):
-                        if hkey[cc] < tb:
-                            tb = hkey[cc]
-                            c_min = cc
-                    nx = heap[c_min]
+                    k_end = 5 if n_heap > 5 else n_heap
+                    k_next = 1
+                    t_next = hkey[1]
+                    for kc in range(2, k_end):
+                        if hkey[kc] < t_next:
+                            t_next = hkey[kc]
+                            k_next = kc
+                    nx = heap[k_next]
                     prefetch_row(x, nx)
                     prefetch_row(v, nx)
                     prefetch_row(tl, nx)
