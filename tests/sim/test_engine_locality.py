@@ -1,0 +1,49 @@
+"""Locality of the hard-sphere dynamics, as the engine computes it.
+
+Within one step a particle is moved only by the particles it meets, so a sub-box cut out of the
+state (a slab with a halo, the rest of the box left out) must give its particles far from the
+cut the same step as the whole box does: to the bit, since the same kernel does the same
+arithmetic on them. The particles at the cut lack their outer neighbours and come out wrong:
+the check that the sub-box really is missing something. (The premise of an exact parallel step
+by slabs, ``benchmarks/domains.py``.)
+"""
+import numpy as np
+import pytest
+
+from sheardiff.sim import engine
+from sheardiff.spec import RunSpec
+from sheardiff.state import State
+
+L = 96.0
+HALO = 16.0  # [a]; errors from the cut reached at most 7-9 a in one step at this point (benchmarks/README.md)
+
+
+@pytest.fixture(scope="module")
+def sheared_state():
+    p = RunSpec.from_inputs(dict(St=10, phi=0.15, L=L, T0=40.0)).params  # near its steady T
+    return p, engine.advance(engine.init(p), p, 3)
+
+
+def _slab_and_halo(x3):
+    """Distance outside the slab [0, L/2) along the vorticity axis, negative inside. [a]"""
+    return np.abs((x3 - L / 4 + L / 2) % L - L / 2) - L / 4
+
+
+def test_particles_far_from_the_cut_step_as_in_the_whole_box(sheared_state):
+    p, s = sheared_state
+    whole = engine.advance(s, p, 1)
+    out = _slab_and_halo(s.x[:, 2])
+    idx = np.nonzero(out < HALO)[0]
+    part = State(x=s.x[idx], v=s.v[idx], disp=s.disp[idx], time=s.time, step=s.step, n_collisions=0,
+                 virial=np.zeros((3, 3)), energy_loss=0.0, max_overlap=0.0, dt=s.dt)
+    cut = engine.advance(part, p, 1)
+    assert 2 * (whole.n_collisions - s.n_collisions) / s.N > 1.0  # a step with more than a collision per particle
+    slab = out[idx] < 0.0
+    assert slab.sum() > 0.4 * s.N
+    assert np.array_equal(cut.x[slab], whole.x[idx][slab])
+    assert np.array_equal(cut.v[slab], whole.v[idx][slab])
+    assert np.array_equal(cut.disp[slab], whole.disp[idx][slab])
+    # the outermost layer of the halo met particles that the sub-box does not hold
+    edge = out[idx] > HALO - 2.0
+    wrong = np.any(cut.v[edge] != whole.v[idx][edge], axis=1)
+    assert wrong.sum() > 10
