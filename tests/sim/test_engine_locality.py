@@ -5,7 +5,10 @@ state (a slab with a halo, the rest of the box left out) must give its particles
 cut the same step as the whole box does: to the bit, since the same kernel does the same
 arithmetic on them. The particles at the cut lack their outer neighbours and come out wrong:
 the check that the sub-box really is missing something. (The premise of an exact parallel step
-by slabs, ``benchmarks/domains.py``.)
+by slabs, ``benchmarks/domains.py``.) To the bit holds where both runs list every particle afresh
+at the step's start, as here (the strain horizon is shorter than a step); where the whole box's
+list outlives a step, its shell events fly a few particles from other points and the two agree
+to the last place only (St 1, phi 0.05: benchmarks/README.md).
 """
 import numpy as np
 import pytest
