@@ -71,13 +71,6 @@ def outside(x3, L, k):
     return np.abs(centred) - L / 4
 
 
-def sub_state(s, idx):
-    """The particles ``idx`` of ``s`` as a state of their own (fresh book-keeping)."""
-    return State(x=s.x[idx], v=s.v[idx], disp=s.disp[idx], time=s.time, step=s.step, n_collisions=0,
-                 virial=np.zeros((3, 3)), energy_loss=0.0, max_overlap=0.0, dt=s.dt,
-                 collisions=None if s.collisions is None else s.collisions[idx])
-
-
 def depth_study(p, s, h, factors, trials, depths):
     L = float(p.L)
     for f in factors:
@@ -92,7 +85,7 @@ def depth_study(p, s, h, factors, trials, depths):
             per_window.append(2 * (ref.n_collisions - st.n_collisions) / st.N)
             out = outside(st.x[:, 2], L, 0)
             idx = np.nonzero(out < h)[0]
-            sb = engine.advance(sub_state(st, idx), pf, 1)
+            sb = engine.advance(st.subset(idx), pf, 1)
             same = np.all(sb.x == ref.x[idx], axis=1) & np.all(sb.v == ref.v[idx], axis=1)
             err = np.max(np.abs(sb.x - ref.x[idx]), axis=1) + np.max(np.abs(sb.v - ref.v[idx]), axis=1)
             bad = err > 1e-7
@@ -118,7 +111,7 @@ def two_slab_step(s, p, h, pool, stats):
     own = [o < 0 for o in out]
     idx = [np.nonzero(o < h)[0] for o in out]
     t0 = time.perf_counter()
-    res = list(pool.map(lambda k: engine.advance(sub_state(s, idx[k]), p, 1, copy=False), range(2)))
+    res = list(pool.map(lambda k: engine.advance(s.subset(idx[k]), p, 1, copy=False), range(2)))
     stats["kernels"] += time.perf_counter() - t0
     N = s.N
     where = []

@@ -83,6 +83,30 @@ class State:
         C[:, 0] -= shear_rate * self.x[:, 1]
         return C
 
+    def subset(self, idx) -> "State":
+        """The particles ``idx`` (original indices, (M,)) as a state of their own: their
+        per-particle arrays (copies, in the order of ``idx``), the same time, step and ``dt``,
+        the cumulative counters and sums zeroed, and fresh book-keeping (the next :func:`advance
+        <sheardiff.sim.engine.advance>` builds its lists). ``last_partner`` is renumbered into the
+        subset; a partner outside it becomes -1, which the encounter test
+        (:func:`sheardiff.sim.collide.is_encounter`) treats as it treated the absent particle: as
+        neither of a pair inside the subset."""
+        idx = np.asarray(idx, dtype=np.int64)
+
+        def take(arr):
+            return None if arr is None else arr[idx]  # (fancy indexing copies)
+
+        last_partner = None
+        if self.last_partner is not None:
+            new_index = np.full(self.N, -1, dtype=np.int64)
+            new_index[idx] = np.arange(idx.size)
+            old = self.last_partner[idx]
+            last_partner = np.where(old >= 0, new_index[np.maximum(old, 0)], -1)
+        return State(x=take(self.x), v=take(self.v), disp=take(self.disp), time=self.time, step=self.step,
+                     n_collisions=0, virial=np.zeros((3, 3)), energy_loss=0.0, max_overlap=0.0, dt=self.dt,
+                     collisions=take(self.collisions), last_collision=take(self.last_collision),
+                     last_partner=last_partner)
+
     def copy(self) -> "State":
         """Deep copy (arrays copied)."""
         kw = {}

@@ -15,7 +15,6 @@ import pytest
 
 from sheardiff.sim import engine
 from sheardiff.spec import RunSpec
-from sheardiff.state import State
 
 L = 96.0
 HALO = 16.0  # [a]; errors from the cut reached at most 7-9 a in one step at this point (benchmarks/README.md)
@@ -27,20 +26,14 @@ def sheared_state():
     return p, engine.advance(engine.init(p), p, 3)
 
 
-def _slab_and_halo(x3):
-    """Distance outside the slab [0, L/2) along the vorticity axis, negative inside. [a]"""
-    return np.abs((x3 - L / 4 + L / 2) % L - L / 2) - L / 4
-
-
 def test_particles_far_from_the_cut_step_as_in_the_whole_box(sheared_state):
     p, s = sheared_state
     whole = engine.advance(s, p, 1)
-    out = _slab_and_halo(s.x[:, 2])
+    out = np.abs(s.x[:, 2] - L / 2) - L / 4  # distance outside the slab [L/4, 3L/4) along the vorticity axis [a]
     idx = np.nonzero(out < HALO)[0]
-    part = State(x=s.x[idx], v=s.v[idx], disp=s.disp[idx], time=s.time, step=s.step, n_collisions=0,
-                 virial=np.zeros((3, 3)), energy_loss=0.0, max_overlap=0.0, dt=s.dt)
-    cut = engine.advance(part, p, 1)
+    cut = engine.advance(s.subset(idx), p, 1)
     assert 2 * (whole.n_collisions - s.n_collisions) / s.N > 1.0  # a step with more than a collision per particle
+    assert whole.n_rebuilds > s.n_rebuilds  # (the premise of "to the bit": the whole box lists afresh too)
     slab = out[idx] < 0.0
     assert slab.sum() > 0.4 * s.N
     assert np.array_equal(cut.x[slab], whole.x[idx][slab])
